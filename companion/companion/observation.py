@@ -1,0 +1,231 @@
+"""The policy's observation, written once for training (N boats) and the boat (N = 1).
+
+Each frame is the paper's observation o_i (Sec. III-E "Observation space"):
+
+    range to target, bearing to target (boat frame),
+    surge acceleration, yaw acceleration,
+    previous action [u, w],
+    current depth reading,
+    depth gradients forward / backward / left / right      (if the variant has them)
+    uncertainty forward / backward / left / right          (if the variant has it)
+
+and the policy sees the last ``n_frames`` frames, oldest first. Every feature
+is divided by a fixed scale from the config (no running statistics), so
+training and deployment see the same numbers by construction.
+
+Variants (the rows of the paper's tables):
+
+=====================  =========================  ============================
+variant                gradients from             uncertainty channel
+=====================  =========================  ============================
+``gp``                 GP belief + extrapolation  confidence proxy (the paper)
+``gp_plain``           GP belief, no extrap.      none
+``gp_extrap``          GP belief + extrapolation  none
+``gp_extrap_variance`` GP belief + extrapolation  GP variance / prior variance
+``privileged``         the true map               none
+``no_gp``              none                       none
+``lstm``               an external estimator      none
+=====================  =========================  ============================
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .belief import GPBelief
+
+
+@dataclass(frozen=True)
+class VariantSpec:
+    gradients: str | None  # "belief", "true", "external" or None
+    extrapolation: bool
+    uncertainty: str | None  # "proxy", "variance" or None
+
+
+VARIANTS: dict[str, VariantSpec] = {
+    "gp": VariantSpec("belief", True, "proxy"),
+    "gp_plain": VariantSpec("belief", False, None),
+    "gp_extrap": VariantSpec("belief", True, None),
+    "gp_extrap_variance": VariantSpec("belief", True, "variance"),
+    "privileged": VariantSpec("true", False, None),
+    "no_gp": VariantSpec(None, False, None),
+    "lstm": VariantSpec("external", False, None),
+}
+
+BASE_FEATURES = ("range", "bearing", "surge_accel", "yaw_accel", "prev_u", "prev_w", "depth")
+DIRECTIONS = ("forward", "backward", "left", "right")
+
+
+def variant_spec(variant: str) -> VariantSpec:
+    try:
+        return VARIANTS[variant]
+    except KeyError:
+        raise ValueError(f"unknown observation variant {variant!r}; expected one of {sorted(VARIANTS)}") from None
+
+
+@dataclass(frozen=True)
+class ObservationConfig:
+    """How frames are built and stacked."""
+
+    variant: str = "gp"
+    """Which row of the paper's tables; see the module docstring."""
+    n_frames: int = 4
+    """Frames stacked (paper's T + 1)."""
+    probe_distance_m: float = 2.0
+    """Distance from the boat of the four gradient probes."""
+    depth_limit_m: float = 3.0
+    """L_d; depth features are divided by it."""
+    range_scale_m: float = 50.0
+    """Target range is divided by this (the map's size)."""
+    surge_accel_scale: float = 1.0
+    """m/s^2 that maps to 1.0."""
+    yaw_accel_scale: float = 2.0
+    """rad/s^2 that maps to 1.0."""
+    gradient_scale: float = 1.0
+    """Depth slope (m/m) that maps to 1.0."""
+
+    def __post_init__(self) -> None:
+        variant_spec(self.variant)
+        if self.n_frames < 1:
+            raise ValueError("ObservationConfig: n_frames must be >= 1")
+        if not self.probe_distance_m > 0:
+            raise ValueError("ObservationConfig: probe_distance_m must be > 0")
+        if not self.depth_limit_m > 0:
+            raise ValueError("ObservationConfig: depth_limit_m must be > 0")
+
+    @property
+    def spec(self) -> VariantSpec:
+        return variant_spec(self.variant)
+
+    @property
+    def feature_names(self) -> tuple[str, ...]:
+        names = list(BASE_FEATURES)
+        if self.spec.gradients is not None:
+            names += [f"grad_{d}" for d in DIRECTIONS]
+        if self.spec.uncertainty is not None:
+            names += [f"{self.spec.uncertainty}_{d}" for d in DIRECTIONS]
+        return tuple(names)
+
+    @property
+    def frame_size(self) -> int:
+        return len(self.feature_names)
+
+    @property
+    def size(self) -> int:
+        return self.frame_size * self.n_frames
+
+
+def wrap_angle(a: np.ndarray) -> np.ndarray:
+    """Angle(s) wrapped to [-pi, pi)."""
+    return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def probe_points(xy: np.ndarray, heading_rad: np.ndarray, distance_m: float) -> np.ndarray:
+    """(N, 4, 2) points forward, backward, left and right of each boat.
+
+    Heading is counter-clockwise from east (x), so "left" is heading + 90 deg."""
+    c, s = np.cos(heading_rad), np.sin(heading_rad)
+    fwd = np.stack([c, s], axis=-1)
+    left = np.stack([-s, c], axis=-1)
+    dirs = np.stack([fwd, -fwd, left, -left], axis=1)  # (N, 4, 2)
+    return np.asarray(xy, dtype=np.float64)[:, None, :] + distance_m * dirs
+
+
+def target_range_bearing(xy: np.ndarray, heading_rad: np.ndarray, target_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Range (m) and bearing (rad, boat frame, positive = target to the left)."""
+    rel = np.asarray(target_xy, dtype=np.float64) - np.asarray(xy, dtype=np.float64)
+    rng = np.hypot(rel[:, 0], rel[:, 1])
+    bearing = wrap_angle(np.arctan2(rel[:, 1], rel[:, 0]) - heading_rad)
+    return rng, bearing
+
+
+def belief_features(
+    belief: GPBelief, xy: np.ndarray, heading_rad: np.ndarray, depth_m: np.ndarray, probe_distance_m: float, uncertainty: str | None
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Gradients ``(mu(x^m) - z) / |x^m - x|`` (N, 4) and the uncertainty channel
+    (N, 4) or None, read from the belief at the four probe points."""
+    pts = probe_points(xy, heading_rad, probe_distance_m)
+    mu = belief.sample(pts, "mean")
+    grads = (mu - np.asarray(depth_m, dtype=np.float64)[:, None]) / probe_distance_m
+    if uncertainty is None:
+        return grads, None
+    if uncertainty == "proxy":
+        return grads, belief.sample(pts, "confidence")
+    if uncertainty == "variance":
+        return grads, belief.sample(pts, "var") / belief.cfg.prior_var
+    raise ValueError(f"unknown uncertainty channel {uncertainty!r}")
+
+
+class FrameStack:
+    """The last ``n_frames`` frames per boat, oldest first."""
+
+    def __init__(self, cfg: ObservationConfig, n: int):
+        self.cfg = cfg
+        self.n = n
+        self.frames = np.zeros((n, cfg.n_frames, cfg.frame_size), dtype=np.float32)
+
+    def reset(self, frame: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
+        """Fill every slot of the selected boats with their first frame."""
+        sel = slice(None) if mask is None else np.asarray(mask, dtype=bool)
+        self.frames[sel] = np.asarray(frame, dtype=np.float32)[sel][:, None, :]
+        return self.observation()
+
+    def push(self, frame: np.ndarray) -> np.ndarray:
+        self.frames[:, :-1] = self.frames[:, 1:]
+        self.frames[:, -1] = frame
+        return self.observation()
+
+    def observation(self) -> np.ndarray:
+        return self.frames.reshape(self.n, -1).copy()
+
+
+def build_frame(
+    cfg: ObservationConfig,
+    *,
+    xy: np.ndarray,
+    heading_rad: np.ndarray,
+    target_xy: np.ndarray,
+    surge_accel: np.ndarray,
+    yaw_accel: np.ndarray,
+    prev_action: np.ndarray,
+    depth_m: np.ndarray,
+    belief: GPBelief | None = None,
+    gradients: np.ndarray | None = None,
+) -> np.ndarray:
+    """One frame (N, frame_size) float32.
+
+    ``belief`` is required for the GP variants; ``gradients`` (N, 4) for the
+    ``privileged`` (true-map) and ``lstm`` (external estimator) variants."""
+    spec = cfg.spec
+    n = np.asarray(xy).shape[0]
+    rng, bearing = target_range_bearing(xy, heading_rad, target_xy)
+    prev_action = np.asarray(prev_action, dtype=np.float64).reshape(n, 2)
+    cols = [
+        rng / cfg.range_scale_m,
+        bearing / math.pi,
+        np.asarray(surge_accel, dtype=np.float64) / cfg.surge_accel_scale,
+        np.asarray(yaw_accel, dtype=np.float64) / cfg.yaw_accel_scale,
+        prev_action[:, 0],
+        prev_action[:, 1],
+        np.asarray(depth_m, dtype=np.float64) / cfg.depth_limit_m,
+    ]
+    out = [np.stack(cols, axis=1)]
+    uncertainty = None
+    if spec.gradients == "belief":
+        if belief is None:
+            raise ValueError(f"variant {cfg.variant!r} needs the GP belief")
+        grads, uncertainty = belief_features(belief, xy, heading_rad, depth_m, cfg.probe_distance_m, spec.uncertainty)
+    elif spec.gradients in ("true", "external"):
+        if gradients is None:
+            raise ValueError(f"variant {cfg.variant!r} needs gradients (N, 4)")
+        grads = np.asarray(gradients, dtype=np.float64).reshape(n, 4)
+    else:
+        grads = None
+    if grads is not None:
+        out.append(grads / cfg.gradient_scale)
+    if uncertainty is not None:
+        out.append(uncertainty)
+    return np.concatenate(out, axis=1).astype(np.float32)

@@ -1,0 +1,139 @@
+"""The simulator's configuration: one typed object, built from YAML or a mapping.
+
+``WorldConfig.from_any(None)`` gives the paper-reproduction defaults;
+``from_any({"variant": "privileged", "randomization": "deployment"})`` any
+overrides (nested mappings merge field by field; unknown keys are errors).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from companion.belief import BeliefConfig
+from companion.observation import VARIANTS
+
+from .dynamics import BoatParams
+from .mapset import TaskConfig
+from .mixer import MixerConfig
+
+
+@dataclass(frozen=True)
+class RandomizationConfig:
+    """Deployment effects; all off by default (the paper's simulator)."""
+
+    current_max_mps: float = 0.0
+    """Water current: per episode a uniform direction and a speed up to this (m/s)."""
+    latency_mean_s: float = 0.0
+    """Delay from a sample to its command reaching the thrusters (s)."""
+    latency_jitter_s: float = 0.0
+    """Per-step delay drawn uniformly in mean +/- jitter (clipped to [0, dt])."""
+    sbes_noise_m: tuple[float, float] = (0.05, 0.05)
+    """Per episode the echosounder's sigma is drawn uniformly in this range (m)."""
+    sbes_dropout: float = 0.0
+    """Probability that a step has no new depth reading."""
+    sbes_age_max_s: float = 0.0
+    """A reading is taken up to this long before its sample (ping timing jitter)."""
+    thruster_asymmetry: float = 0.0
+    """Each thruster's thrust gain is drawn in [1 - a, 1 + a] per episode."""
+
+
+DEPLOYMENT_RANDOMIZATION = RandomizationConfig(
+    current_max_mps=0.1,
+    latency_mean_s=0.05,
+    latency_jitter_s=0.03,
+    sbes_noise_m=(0.02, 0.1),
+    sbes_dropout=0.05,
+    sbes_age_max_s=0.1,
+    thruster_asymmetry=0.1,
+)
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Paper Eq. (reward): r_suc, r_fail, else -a1 Delta_d - a2 r_back - a3 r_depth."""
+
+    success: float = 200.0
+    failure: float = -100.0
+    progress_weight: float = 5.0
+    """alpha_1, per metre of geodesic distance gained."""
+    backward_weight: float = 1.0
+    """alpha_2, times |min(u, 0)|."""
+    depth_weight: float = 1.0
+    """alpha_3, times r_depth in [0, 1]."""
+    timeout_is_failure: bool = True
+    """The paper gives r_fail on timeout too."""
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    variant: str = "gp"
+    """Observation variant: gp, privileged, no_gp, gp_plain, gp_extrap, gp_extrap_variance."""
+    maps_dir: str = "data/maps/train"
+    """Directory of .npz maps to draw episodes from."""
+    max_maps: int | None = None
+    """Use only the first maps of the directory (None: all)."""
+    dt_s: float = 0.2
+    """Control period: one firmware sample, one policy step (5 Hz)."""
+    substeps: int = 4
+    """Integration substeps per control period."""
+    max_steps: int = 400
+    """Timeout in steps (80 s)."""
+    goal_radius_m: float = 1.0
+    n_frames: int = 4
+    probe_distance_m: float = 2.0
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    task: TaskConfig = field(default_factory=TaskConfig)
+    belief: BeliefConfig = field(default_factory=BeliefConfig)
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    boat: BoatParams = field(default_factory=BoatParams)
+    mixer: MixerConfig = field(default_factory=MixerConfig)
+    fast_belief: bool = True
+    """Use the numba kernels (tested equal to companion.belief) when available."""
+
+    def __post_init__(self) -> None:
+        if self.variant not in VARIANTS:
+            raise ValueError(f"variant: unknown {self.variant!r}; expected one of {sorted(VARIANTS)}")
+        if self.dt_s <= 0 or self.substeps < 1 or self.max_steps < 1:
+            raise ValueError("dt_s must be > 0, substeps >= 1, max_steps >= 1")
+        if not 0 < self.goal_radius_m:
+            raise ValueError("goal_radius_m must be > 0")
+
+    @classmethod
+    def from_any(cls, config: "WorldConfig | Mapping[str, Any] | str | Path | None") -> "WorldConfig":
+        if config is None:
+            return cls()
+        if isinstance(config, cls):
+            return config
+        if isinstance(config, (str, Path)):
+            with open(config) as f:
+                config = yaml.safe_load(f) or {}
+        if not isinstance(config, Mapping):
+            raise TypeError(f"config must be None, a WorldConfig, a mapping or a YAML path, got {type(config).__name__}")
+        return _merge(cls(), dict(config), "config")
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def _merge(base, overrides: dict, where: str):
+    names = {f.name: f for f in dataclasses.fields(base)}
+    changes = {}
+    for key, value in overrides.items():
+        if key not in names:
+            raise ValueError(f"{where}: unknown key {key!r}; expected one of {sorted(names)}")
+        current = getattr(base, key)
+        if key == "randomization" and value == "deployment":
+            value = DEPLOYMENT_RANDOMIZATION
+        elif key == "randomization" and value in ("none", "off"):
+            value = RandomizationConfig()
+        if dataclasses.is_dataclass(current) and isinstance(value, Mapping):
+            value = _merge(current, dict(value), f"{where}.{key}")
+        elif isinstance(current, tuple) and isinstance(value, list):
+            value = tuple(value)
+        changes[key] = value
+    return dataclasses.replace(base, **changes)

@@ -1,0 +1,270 @@
+"""The vectorized boat world: N boats on depth maps, stepped together in numpy.
+
+One ``BoatWorld`` owns the boats' dynamics, their echosounder, their GP
+beliefs and observation stacks, the reward and the terminations. The SB3
+``VecEnv`` (``training.vec_env``), the single-boat ``gymnasium.Env``
+(``training.envs``) and the HIL world all drive this one class.
+
+Seeding: boat i draws its episodes (map, target, start, heading,
+randomization and per-step noise) from its own generator, so boat i of a
+world seeded ``s`` has the same episodes as a one-boat world seeded ``s + i``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from companion.belief import GPBelief
+from companion.observation import FrameStack, ObservationConfig, build_frame, probe_points
+
+from .config import WorldConfig
+from .dynamics import BoatState, substep, thrust_newtons
+from .mapset import MapSet
+from .mixer import mix, sanitize
+
+# Outcome codes of a finished episode.
+RUNNING, SUCCESS, DEPTH_BREAK, LEFT_MAP, TIMEOUT = 0, 1, 2, 3, 4
+OUTCOME_NAMES = {RUNNING: "running", SUCCESS: "success", DEPTH_BREAK: "depth_break", LEFT_MAP: "left_map", TIMEOUT: "timeout"}
+
+
+def r_depth(z_m: np.ndarray, depth_limit_m: float) -> np.ndarray:
+    """Paper Eq. (r_depth): 0 in [L/3, 2L/3), rising linearly to 1 at 0 and at L.
+
+    The printed equation's shallow branch, (3/L)(z - L/3), is negative for
+    z < L/3, which would reward approaching the shore; the text and its
+    figure say the penalty grows toward both bounds, so that branch is
+    implemented as (3/L)(L/3 - z)."""
+    L = depth_limit_m
+    z = np.clip(np.nan_to_num(np.asarray(z_m, dtype=np.float64), nan=L / 2), 0.0, L)
+    return np.where(z < L / 3, (3.0 / L) * (L / 3 - z), np.where(z >= 2 * L / 3, (3.0 / L) * (z - 2 * L / 3), 0.0))
+
+
+@dataclass
+class StepResult:
+    obs: np.ndarray  # (N, obs_size) float32, already reset where done (if auto_reset)
+    reward: np.ndarray  # (N,) float32
+    terminated: np.ndarray  # (N,) bool
+    truncated: np.ndarray  # (N,) bool
+    outcome: np.ndarray  # (N,) int, RUNNING unless done
+    terminal_obs: np.ndarray | None  # (N, obs_size): last real observation where done
+    episode_length: np.ndarray  # (N,) steps of the episode that just ended (0 otherwise)
+
+
+def make_belief(cfg: WorldConfig, shape: tuple[int, int], n: int) -> GPBelief:
+    if cfg.fast_belief:
+        try:
+            from .fast_belief import FastGPBelief
+        except ImportError:  # numba missing: the numpy reference still works
+            return GPBelief(cfg.belief, shape, n)
+        return FastGPBelief(cfg.belief, shape, n)
+    return GPBelief(cfg.belief, shape, n)
+
+
+class BoatWorld:
+    def __init__(self, n: int, config=None, seed: int | None = 0, maps: MapSet | None = None):
+        cfg = WorldConfig.from_any(config)
+        self.cfg = cfg
+        self.n = int(n)
+        self.maps = maps if maps is not None else MapSet.from_dir(cfg.maps_dir, cfg.task, limit=cfg.max_maps, progress=False)
+        if self.maps.task != cfg.task:
+            raise ValueError("the MapSet was built with another TaskConfig than this world's")
+        spec_cfg = ObservationConfig(variant=cfg.variant).spec
+        cfg_belief = replace(cfg.belief, extrapolation=spec_cfg.extrapolation)
+        self.cfg = cfg = replace(cfg, belief=cfg_belief)
+        self.obs_cfg = ObservationConfig(
+            variant=cfg.variant,
+            n_frames=cfg.n_frames,
+            probe_distance_m=cfg.probe_distance_m,
+            depth_limit_m=cfg.task.depth_limit_m,
+            range_scale_m=max(self.maps.extent_m),
+        )
+        self.uses_belief = self.obs_cfg.spec.gradients == "belief"
+        w_m, h_m = self.maps.extent_m
+        cs = cfg.belief.cell_size_m
+        self.belief_shape = (int(np.ceil(h_m / cs - 1e-9)), int(np.ceil(w_m / cs - 1e-9)))
+        self.belief = make_belief(cfg, self.belief_shape, self.n) if self.uses_belief else None
+        self.frames = FrameStack(self.obs_cfg, self.n)
+        self.state = BoatState(self.n)
+        n = self.n
+        self.map_index = np.zeros(n, dtype=np.int64)
+        self.goal_index = np.zeros(n, dtype=np.int64)
+        self.target_xy = np.zeros((n, 2))
+        self.start_xy = np.zeros((n, 2))
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.prev_action = np.zeros((n, 2))
+        self.applied_cmd = np.zeros((n, 2))  # thrust commands (N) now at the thrusters
+        self.depth_reading = np.zeros(n)  # last valid echosounder reading (m)
+        self.geodesic = np.zeros(n)
+        self.current_xy = np.zeros((n, 2))
+        self.thruster_gain = np.ones((n, 2))
+        steps = cfg.max_steps + 1
+        self.noise_sbes = np.zeros((n, steps))
+        self.noise_dropout = np.zeros((n, steps), dtype=bool)
+        self.noise_latency = np.zeros((n, steps))
+        self.noise_age = np.zeros((n, steps))
+        self.rngs = [np.random.default_rng(None if seed is None else seed + i) for i in range(n)]
+        self.episodes = np.zeros(n, dtype=np.int64)
+        self.obs = self.reset()
+
+    # ------------------------------------------------------------ seeding
+    def seed(self, seed: int | None) -> None:
+        """Boat i draws its next episodes from ``default_rng(seed + i)``."""
+        self.rngs = [np.random.default_rng(None if seed is None else seed + i) for i in range(self.n)]
+
+    @property
+    def obs_size(self) -> int:
+        return self.obs_cfg.size
+
+    # ------------------------------------------------------------- resets
+    def reset(self, mask: np.ndarray | None = None) -> np.ndarray:
+        """Start new episodes for all boats (or those in ``mask``); returns obs (N, size)."""
+        mask = np.ones(self.n, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+        idx = np.flatnonzero(mask)
+        if idx.size == 0:
+            return self.obs
+        cfg, rz = self.cfg, self.cfg.randomization
+        ms = self.maps
+        s = self.state
+        for i in idx:
+            rng = self.rngs[i]
+            m = int(rng.integers(ms.n_maps))
+            g = int(rng.integers(ms.goals_per_map))
+            starts = ms.starts_of(m, g)
+            start = ms.coarse_cell_centre(starts[rng.integers(starts.size)])
+            start = start + rng.uniform(-0.2, 0.2, size=2) * ms.geo_cell_m
+            self.map_index[i], self.goal_index[i] = m, g
+            self.target_xy[i] = ms.goals_xy[m, g]
+            self.start_xy[i] = start
+            s.x[i], s.y[i] = start
+            s.psi[i] = rng.uniform(-np.pi, np.pi)
+            speed = rng.uniform(0.0, rz.current_max_mps)
+            ang = rng.uniform(-np.pi, np.pi)
+            self.current_xy[i] = speed * np.cos(ang), speed * np.sin(ang)
+            self.thruster_gain[i] = rng.uniform(1 - rz.thruster_asymmetry, 1 + rz.thruster_asymmetry, size=2)
+            sigma = rng.uniform(*rz.sbes_noise_m)
+            t = cfg.max_steps + 1
+            self.noise_sbes[i] = rng.normal(0.0, 1.0, t) * sigma
+            self.noise_dropout[i] = rng.random(t) < rz.sbes_dropout
+            self.noise_dropout[i, 0] = False  # an episode starts with a reading
+            self.noise_latency[i] = np.clip(rz.latency_mean_s + rng.uniform(-1, 1, t) * rz.latency_jitter_s, 0.0, cfg.dt_s)
+            self.noise_age[i] = rng.uniform(0.0, rz.sbes_age_max_s, t)
+        for name in ("u", "v", "r", "thrust_left", "thrust_right"):
+            getattr(s, name)[idx] = 0.0
+        self.steps[idx] = 0
+        self.prev_action[idx] = 0.0
+        self.applied_cmd[idx] = 0.0
+        self.episodes[idx] += 1
+        xy = s.xy()
+        true_depth = ms.depth_at(self.map_index, xy)
+        z = true_depth + self.noise_sbes[:, 0]
+        self.depth_reading[idx] = z[idx]
+        self.geodesic[idx] = ms.geodesic_at(self.map_index[idx], self.goal_index[idx], xy[idx])
+        if self.belief is not None:
+            self.belief.reset(mask)
+            self.belief.update(xy, np.where(mask, z, np.nan))
+        zeros = np.zeros(self.n)
+        frame = self._frame(xy, zeros, zeros)
+        self.obs = self.frames.reset(frame, mask)
+        return self.obs
+
+    # --------------------------------------------------------------- step
+    def _frame(self, xy: np.ndarray, surge_accel: np.ndarray, yaw_accel: np.ndarray) -> np.ndarray:
+        grads = None
+        spec = self.obs_cfg.spec
+        if spec.gradients == "true":
+            pts = probe_points(xy, self.state.psi, self.obs_cfg.probe_distance_m)
+            here = self.maps.depth_at(self.map_index, xy)
+            grads = (self.maps.depth_at(self.map_index, pts) - here[:, None]) / self.obs_cfg.probe_distance_m
+        elif spec.gradients == "external":
+            raise NotImplementedError("the lstm variant's gradient estimator is set by training.lstm")
+        return build_frame(
+            self.obs_cfg,
+            xy=xy,
+            heading_rad=self.state.psi,
+            target_xy=self.target_xy,
+            surge_accel=surge_accel,
+            yaw_accel=yaw_accel,
+            prev_action=self.prev_action,
+            depth_m=self.depth_reading,
+            belief=self.belief,
+            gradients=grads,
+        )
+
+    def step(self, actions: np.ndarray, auto_reset: bool = True) -> StepResult:
+        cfg, rz, ms, s = self.cfg, self.cfg.randomization, self.maps, self.state
+        n = self.n
+        rows = np.arange(n)
+        t = self.steps
+        action = sanitize(np.asarray(actions, dtype=np.float64).reshape(n, 2))
+        left, right = mix(action[:, 0], action[:, 1], cfg.mixer)
+        new_cmd = np.stack(
+            [thrust_newtons(left, cfg.boat, self.thruster_gain[:, 0]), thrust_newtons(right, cfg.boat, self.thruster_gain[:, 1])], axis=1
+        )
+        delay = self.noise_latency[rows, t]
+        dts = cfg.dt_s / cfg.substeps
+        u0, r0 = s.u.copy(), s.r.copy()
+        positions = [s.xy()]
+        unsafe = np.zeros(n, dtype=bool)
+        left_map = np.zeros(n, dtype=bool)
+        w_m, h_m = ms.extent_m
+        current = self.current_xy if rz.current_max_mps > 0 else None
+        for k in range(cfg.substeps):
+            use_new = (k * dts) >= delay - 1e-12
+            cmd = np.where(use_new[:, None], new_cmd, self.applied_cmd)
+            substep(s, cmd[:, 0], cmd[:, 1], dts, cfg.boat, current)
+            xy = s.xy()
+            positions.append(xy)
+            off = (xy[:, 0] < 0) | (xy[:, 0] >= w_m) | (xy[:, 1] < 0) | (xy[:, 1] >= h_m)
+            d = ms.depth_at(self.map_index, xy)
+            unsafe |= ~off & ((d > cfg.task.depth_limit_m) | (d < cfg.task.shore_depth_m))
+            left_map |= off
+        self.applied_cmd = new_cmd
+        self.steps = t = t + 1
+        xy = positions[-1]
+
+        # Echosounder: a reading taken `age` before the sample, maybe missing.
+        back = np.clip(np.rint(self.noise_age[rows, t] / dts).astype(np.int64), 0, cfg.substeps)
+        reading_xy = np.stack(positions, axis=1)[rows, cfg.substeps - back]
+        z = ms.depth_at(self.map_index, reading_xy) + self.noise_sbes[rows, t]
+        z = np.where(self.noise_dropout[rows, t], np.nan, z)
+        if self.belief is not None:
+            self.belief.update(reading_xy, z)
+        self.depth_reading = np.where(np.isfinite(z), z, self.depth_reading)
+
+        # Reward and terminations (paper Eq. (reward)).
+        rw = cfg.reward
+        geo = ms.geodesic_at(self.map_index, self.goal_index, xy)
+        delta_d = geo - self.geodesic
+        self.geodesic = geo
+        shaped = (
+            -rw.progress_weight * delta_d
+            - rw.backward_weight * np.abs(np.minimum(action[:, 0], 0.0))
+            - rw.depth_weight * r_depth(self.depth_reading, cfg.task.depth_limit_m)
+        )
+        reached = np.hypot(*(xy - self.target_xy).T) <= cfg.goal_radius_m
+        outcome = np.full(n, RUNNING)
+        outcome[reached] = SUCCESS
+        outcome[unsafe] = DEPTH_BREAK
+        outcome[left_map] = LEFT_MAP
+        terminated = outcome != RUNNING
+        truncated = ~terminated & (t >= cfg.max_steps)
+        outcome[truncated] = TIMEOUT
+        reward = shaped
+        reward = np.where(outcome == SUCCESS, rw.success, reward)
+        fail = (outcome == DEPTH_BREAK) | (outcome == LEFT_MAP) | ((outcome == TIMEOUT) & rw.timeout_is_failure)
+        reward = np.where(fail, rw.failure, reward)
+
+        self.prev_action = action
+        frame = self._frame(xy, (s.u - u0) / cfg.dt_s, (s.r - r0) / cfg.dt_s)
+        obs = self.frames.push(frame)
+        done = terminated | truncated
+        episode_length = np.where(done, t, 0)
+        terminal_obs = None
+        if done.any():
+            terminal_obs = obs.copy()
+            if auto_reset:
+                obs = self.reset(done)
+        self.obs = obs
+        return StepResult(obs, reward.astype(np.float32), terminated, truncated, outcome, terminal_obs, episode_length)
