@@ -253,21 +253,28 @@ class GPBelief:
             np.maximum(conf, ratio, out=conf)
             self.confidence[b, i, j] = 1.0
 
-    def _extrapolate(self, xy: np.ndarray, z: np.ndarray, valid: np.ndarray) -> None:
-        """Pseudo-observation ``extrapolation_step_m`` ahead along the direction
-        of travel, its depth from the finite-difference slope (paper Sec. III-D)."""
+    def pseudo_observation(self, xy: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The gradient-based pseudo-observation a reading ``(xy, z)`` would add
+        (paper Sec. III-D): position ``x_t + ds * u_t`` and depth
+        ``z_t + ds * (z_t - z_{t-1}) / |x_t - x_{t-1}|``, and for which boats one
+        applies (second reading on, moved at least ``min_extrapolation_move_m``,
+        the point inside the grid)."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(self.n, 2)
+        z = np.asarray(z, dtype=np.float64).reshape(self.n)
         step = xy - self.prev_xy
         with np.errstate(invalid="ignore"):
             dist = np.hypot(step[:, 0], step[:, 1])
-            can = valid & self.has_prev & (dist >= self.cfg.min_extrapolation_move_m)
-        if not can.any():
-            return
+            can = self._in_grid(xy) & np.isfinite(z) & self.has_prev & (dist >= self.cfg.min_extrapolation_move_m)
         ds = self.cfg.extrapolation_step_m
         safe_dist = np.where(can, dist, 1.0)
-        unit = step / safe_dist[:, None]
-        x_pseudo = np.where(can[:, None], xy + ds * unit, np.nan)
+        x_pseudo = np.where(can[:, None], xy + ds * step / safe_dist[:, None], np.nan)
         z_pseudo = np.where(can, z + ds * (z - self.prev_z) / safe_dist, np.nan)
         ok = can & self._in_grid(x_pseudo) & np.isfinite(z_pseudo)
+        return x_pseudo, z_pseudo, ok
+
+    def _extrapolate(self, xy: np.ndarray, z: np.ndarray, valid: np.ndarray) -> None:
+        x_pseudo, z_pseudo, ok = self.pseudo_observation(xy, z)
+        ok &= valid
         if not ok.any():
             return
         self._gp_update(x_pseudo, z_pseudo, ok)

@@ -67,9 +67,11 @@ class BoatWorld:
         cfg = WorldConfig.from_any(config)
         self.cfg = cfg
         self.n = int(n)
-        self.maps = maps if maps is not None else MapSet.from_dir(cfg.maps_dir, cfg.task, limit=cfg.max_maps, progress=False)
-        if self.maps.task != cfg.task:
-            raise ValueError("the MapSet was built with another TaskConfig than this world's")
+        if maps is None:
+            maps = MapSet.from_dir(cfg.maps_dir, cfg.task, limit=cfg.max_maps, progress=False)
+        else:
+            cfg = replace(cfg, task=maps.task)  # a given MapSet defines the tasks
+        self.maps = maps
         spec_cfg = ObservationConfig(variant=cfg.variant).spec
         cfg_belief = replace(cfg.belief, extrapolation=spec_cfg.extrapolation)
         self.cfg = cfg = replace(cfg, belief=cfg_belief)
@@ -106,12 +108,15 @@ class BoatWorld:
         self.noise_age = np.zeros((n, steps))
         self.rngs = [np.random.default_rng(None if seed is None else seed + i) for i in range(n)]
         self.episodes = np.zeros(n, dtype=np.int64)
-        self.obs = self.reset()
+        self.obs: np.ndarray | None = None  # set by the first reset()
 
     # ------------------------------------------------------------ seeding
     def seed(self, seed: int | None) -> None:
         """Boat i draws its next episodes from ``default_rng(seed + i)``."""
         self.rngs = [np.random.default_rng(None if seed is None else seed + i) for i in range(self.n)]
+
+    def seed_boat(self, i: int, seed: int | None) -> None:
+        self.rngs[i] = np.random.default_rng(seed)
 
     @property
     def obs_size(self) -> int:
@@ -122,6 +127,8 @@ class BoatWorld:
         """Start new episodes for all boats (or those in ``mask``); returns obs (N, size)."""
         mask = np.ones(self.n, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
         idx = np.flatnonzero(mask)
+        if self.obs is None and idx.size != self.n:
+            raise RuntimeError("the first reset() must start every boat")
         if idx.size == 0:
             return self.obs
         cfg, rz = self.cfg, self.cfg.randomization
@@ -193,6 +200,8 @@ class BoatWorld:
         )
 
     def step(self, actions: np.ndarray, auto_reset: bool = True) -> StepResult:
+        if self.obs is None:
+            raise RuntimeError("BoatWorld.step() before reset()")
         cfg, rz, ms, s = self.cfg, self.cfg.randomization, self.maps, self.state
         n = self.n
         rows = np.arange(n)

@@ -1,0 +1,97 @@
+import math
+
+import numpy as np
+import pytest
+
+from companion.belief import BeliefConfig, GPBelief
+from companion.observation import VARIANTS, FrameStack, ObservationConfig, build_frame, probe_points, target_range_bearing
+
+
+def test_frame_sizes_per_variant():
+    sizes = {v: ObservationConfig(variant=v).frame_size for v in VARIANTS}
+    assert sizes["gp"] == 15 and sizes["gp_extrap_variance"] == 15
+    assert sizes["gp_plain"] == sizes["gp_extrap"] == sizes["privileged"] == sizes["lstm"] == 11
+    assert sizes["no_gp"] == 7
+    assert ObservationConfig(variant="gp", n_frames=4).size == 60
+
+
+def test_unknown_variant_is_refused():
+    with pytest.raises(ValueError, match="unknown observation variant"):
+        ObservationConfig(variant="gps")
+
+
+def test_probe_points_follow_the_heading():
+    pts = probe_points(np.array([[10.0, 10.0]]), np.array([math.pi / 2]), 2.0)  # facing north
+    np.testing.assert_allclose(pts[0], [[10, 12], [10, 8], [8, 10], [12, 10]], atol=1e-12)
+
+
+def test_target_bearing_is_positive_to_the_left():
+    rng_, bearing = target_range_bearing(np.array([[0.0, 0.0]]), np.array([0.0]), np.array([[3.0, 4.0]]))
+    assert rng_[0] == pytest.approx(5.0)
+    assert bearing[0] == pytest.approx(math.atan2(4, 3))
+    _, behind = target_range_bearing(np.array([[0.0, 0.0]]), np.array([0.0]), np.array([[-1.0, -1e-9]]))
+    assert behind[0] == pytest.approx(-math.pi, abs=1e-6)
+
+
+def test_gp_frame_reads_gradients_and_confidence_from_the_belief():
+    bcfg = BeliefConfig(extrapolation=False, prior_mean_m=1.5)
+    belief = GPBelief(bcfg, (30, 30), n=1)
+    xy = np.array([[15.0, 15.0]])
+    belief.update(xy, np.array([1.0]))
+    cfg = ObservationConfig(variant="gp", probe_distance_m=2.0, depth_limit_m=3.0)
+    f = build_frame(
+        cfg,
+        xy=xy,
+        heading_rad=np.array([0.0]),
+        target_xy=np.array([[25.0, 15.0]]),
+        surge_accel=np.array([0.5]),
+        yaw_accel=np.array([-1.0]),
+        prev_action=np.array([[0.3, -0.2]]),
+        depth_m=np.array([1.0]),
+        belief=belief,
+    )[0]
+    names = cfg.feature_names
+    v = dict(zip(names, f))
+    assert v["range"] == pytest.approx(10 / 50)
+    assert v["bearing"] == pytest.approx(0.0)
+    assert v["surge_accel"] == pytest.approx(0.5) and v["yaw_accel"] == pytest.approx(-0.5)
+    assert v["prev_u"] == pytest.approx(0.3) and v["prev_w"] == pytest.approx(-0.2)
+    assert v["depth"] == pytest.approx(1 / 3)
+    mu = belief.sample(probe_points(xy, np.array([0.0]), 2.0), "mean")[0]
+    for k, d in enumerate(("forward", "backward", "left", "right")):
+        assert v[f"grad_{d}"] == pytest.approx((mu[k] - 1.0) / 2.0, abs=1e-6)
+        assert 0.0 < v[f"proxy_{d}"] < 1.0
+    # Symmetric belief around one reading: equal gradients in all four directions.
+    assert np.ptp([v[f"grad_{d}"] for d in ("forward", "backward", "left", "right")]) < 1e-5
+
+
+def test_privileged_frame_needs_and_uses_given_gradients():
+    cfg = ObservationConfig(variant="privileged")
+    kw = dict(
+        xy=np.zeros((2, 2)) + 5,
+        heading_rad=np.zeros(2),
+        target_xy=np.zeros((2, 2)),
+        surge_accel=np.zeros(2),
+        yaw_accel=np.zeros(2),
+        prev_action=np.zeros((2, 2)),
+        depth_m=np.ones(2),
+    )
+    with pytest.raises(ValueError, match="needs gradients"):
+        build_frame(cfg, **kw)
+    g = np.array([[0.1, -0.1, 0.2, -0.2], [0, 0, 0, 0.5]])
+    f = build_frame(cfg, gradients=g, **kw)
+    np.testing.assert_allclose(f[:, 7:11], g, atol=1e-7)
+
+
+def test_frame_stack_keeps_oldest_first_and_resets_by_mask():
+    cfg = ObservationConfig(variant="no_gp", n_frames=3)
+    st = FrameStack(cfg, 2)
+    first = np.arange(14, dtype=np.float32).reshape(2, 7)
+    obs = st.reset(first)
+    assert np.array_equal(obs[0], np.tile(first[0], 3))
+    second = first + 100
+    obs = st.push(second)
+    assert np.array_equal(obs[0, -7:], second[0]) and np.array_equal(obs[0, :7], first[0])
+    obs = st.reset(first * 0 - 1, np.array([False, True]))
+    assert np.array_equal(obs[1], np.full(21, -1.0))
+    assert np.array_equal(obs[0, -7:], second[0])

@@ -1,0 +1,135 @@
+"""Reward branches and every termination, on a lake of known geometry."""
+
+import math
+
+import numpy as np
+import pytest
+
+from training.world import DEPTH_BREAK, LEFT_MAP, RUNNING, SUCCESS, TIMEOUT, BoatWorld, r_depth
+
+
+def test_r_depth_each_branch():
+    L = 3.0
+    assert r_depth(np.array([1.0, 1.5, 1.999]), L).tolist() == [0.0, 0.0, 0.0]
+    assert r_depth(2.0, L) == pytest.approx(0.0)
+    assert r_depth(2.5, L) == pytest.approx(0.5)  # (3/L)(z - 2L/3)
+    assert r_depth(3.0, L) == pytest.approx(1.0)
+    assert r_depth(0.5, L) == pytest.approx(0.5)  # (3/L)(L/3 - z): a penalty, not a reward
+    assert r_depth(0.0, L) == pytest.approx(1.0)
+    z = np.linspace(0, L, 301)
+    r = r_depth(z, L)
+    assert (r >= 0).all() and (r <= 1).all()
+    assert (np.diff(r[z < 1.0]) < 0).all() and (np.diff(r[z > 2.0]) > 0).all()
+
+
+def place(world, xy, psi, target=None):
+    """Put boat 0 somewhere after a reset (the geodesic follows)."""
+    s = world.state
+    s.x[0], s.y[0] = xy
+    s.psi[0] = psi
+    if target is not None:
+        world.target_xy[0] = target
+    world.geodesic[0] = world.maps.geodesic_at(world.map_index[:1], world.goal_index[:1], np.array([xy]))[0]
+
+
+def run_until_done(world, action, max_steps=200):
+    for k in range(max_steps):
+        r = world.step(np.array([action]), auto_reset=False)
+        if r.terminated[0] or r.truncated[0]:
+            return r, k + 1
+    raise AssertionError("episode did not end")
+
+
+@pytest.fixture
+def world(strip_maps):
+    w = BoatWorld(1, {"variant": "gp"}, seed=0, maps=strip_maps)
+    w.reset()
+    return w
+
+
+def test_entering_water_deeper_than_the_limit_ends_with_r_fail(world):
+    place(world, (20.0, 11.0), math.pi / 2, target=(35.0, 8.0))
+    r, steps = run_until_done(world, [1.0, 0.0])
+    assert r.outcome[0] == DEPTH_BREAK and r.terminated[0] and not r.truncated[0]
+    assert r.reward[0] == world.cfg.reward.failure
+    assert world.state.y[0] > 12.0 - 0.3 and steps < 20
+
+
+def test_running_onto_the_shore_is_a_depth_break(world):
+    place(world, (20.0, 5.0), -math.pi / 2, target=(35.0, 8.0))
+    r, _ = run_until_done(world, [1.0, 0.0])
+    assert r.outcome[0] == DEPTH_BREAK and r.reward[0] == world.cfg.reward.failure
+    assert world.state.y[0] < 4.0 + 0.3
+
+
+def test_reaching_the_target_ends_with_r_suc(world):
+    place(world, (20.0, 8.0), 0.0, target=(23.0, 8.0))
+    r, _ = run_until_done(world, [1.0, 0.0])
+    assert r.outcome[0] == SUCCESS and r.terminated[0]
+    assert r.reward[0] == world.cfg.reward.success
+    assert math.hypot(world.state.x[0] - 23.0, world.state.y[0] - 8.0) <= world.cfg.goal_radius_m
+
+
+def test_leaving_the_map_ends_the_episode(world):
+    place(world, (0.8, 8.0), math.pi, target=(35.0, 8.0))
+    r, _ = run_until_done(world, [1.0, 0.0])
+    assert r.outcome[0] == LEFT_MAP and r.reward[0] == world.cfg.reward.failure
+
+
+@pytest.mark.parametrize("timeout_is_failure", [True, False])
+def test_timeout_truncates(strip_maps, timeout_is_failure):
+    w = BoatWorld(1, {"max_steps": 5, "reward": {"timeout_is_failure": timeout_is_failure}}, seed=0, maps=strip_maps)
+    w.reset()
+    place(w, (20.0, 8.0), 0.0, target=(35.0, 8.0))
+    r, steps = run_until_done(w, [0.0, 0.0])
+    assert steps == 5 and r.outcome[0] == TIMEOUT and r.truncated[0] and not r.terminated[0]
+    if timeout_is_failure:
+        assert r.reward[0] == w.cfg.reward.failure
+    else:
+        assert abs(r.reward[0]) < 1.0
+
+
+def place_before_goal(world, distance_m=8.0):
+    """Boat 0 on the strip, ``distance_m`` from its goal, facing it."""
+    goal = world.maps.goals_xy[0, world.goal_index[0]]
+    east = goal[0] - distance_m > 1.0
+    start = (goal[0] - distance_m, goal[1]) if east else (goal[0] + distance_m, goal[1])
+    place(world, start, 0.0 if east else math.pi, target=goal)
+
+
+def test_progress_reward_is_alpha1_times_geodesic_gain(world):
+    place_before_goal(world)
+    world.step(np.array([[1.0, 0.0]]), auto_reset=False)  # get moving
+    geo_before = world.geodesic[0]
+    r = world.step(np.array([[1.0, 0.0]]), auto_reset=False)
+    gain = geo_before - world.geodesic[0]
+    assert r.outcome[0] == RUNNING and gain > 0.05
+    depth_pen = world.cfg.reward.depth_weight * float(r_depth(world.depth_reading[0], 3.0))
+    assert r.reward[0] == pytest.approx(world.cfg.reward.progress_weight * gain - depth_pen, abs=1e-5)
+
+
+def test_backing_up_is_penalised(world):
+    place_before_goal(world)
+    still = world.step(np.array([[0.0, 0.0]]), auto_reset=False).reward[0]
+    back = world.step(np.array([[-1.0, 0.0]]), auto_reset=False).reward[0]
+    # Backing away from the goal loses progress, and r_back adds alpha2 * |u|.
+    assert back < still - world.cfg.reward.backward_weight
+
+
+def test_sbes_dropout_keeps_the_last_reading(strip_maps):
+    w = BoatWorld(1, {"randomization": {"sbes_dropout": 1.0}}, seed=0, maps=strip_maps)
+    w.reset()
+    first = w.depth_reading[0]
+    for _ in range(5):
+        w.step(np.array([[0.5, 0.0]]), auto_reset=False)
+    assert w.depth_reading[0] == first  # no new reading ever arrived
+
+
+def test_command_latency_delays_the_thrust(strip_maps):
+    fast = BoatWorld(1, {"variant": "no_gp"}, seed=0, maps=strip_maps)
+    slow = BoatWorld(1, {"variant": "no_gp", "randomization": {"latency_mean_s": 0.15}}, seed=0, maps=strip_maps)
+    for w in (fast, slow):
+        w.reset()
+        place(w, (20.0, 8.0), 0.0, target=(35.0, 8.0))
+        w.step(np.array([[1.0, 0.0]]), auto_reset=False)
+    assert 0 < slow.state.u[0] < 0.5 * fast.state.u[0]

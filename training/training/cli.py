@@ -1,0 +1,134 @@
+"""``python -m training <command>`` — the training side's command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def _write_json(path: str | None, data: dict) -> None:
+    text = json.dumps(data, indent=2)
+    print(text)
+    if path:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(text + "\n")
+        print(f"wrote {path}", file=sys.stderr)
+
+
+def cmd_generate_maps(a) -> int:
+    from .maps import LakeConfig, generate_maps
+
+    cfg = LakeConfig(depth_limit_m=a.depth_limit)
+    out = Path(a.out)
+    for split, count in (("train", a.train), ("test", a.test)):
+        if count:
+            paths = generate_maps(out / split, split, count, cfg, png=not a.no_png)
+            print(f"{split}: {len(paths)} maps in {out / split}")
+    return 0
+
+
+def cmd_bench(a) -> int:
+    from .bench import run_bench
+
+    res = run_bench(a.maps, n_envs=a.n_envs, steps=a.steps, sync_steps=a.sync_steps, variants=tuple(a.variants.split(",")))
+    _write_json(a.json, res)
+    return 0
+
+
+def cmd_difficulty(a) -> int:
+    from .difficulty import difficulty_report
+    from .mapset import MapSet
+
+    maps = MapSet.from_dir(a.maps, progress=True)
+    res = difficulty_report(maps, episodes=a.episodes, seed=a.seed, progress=True)
+    res["maps_dir"] = a.maps
+    _write_json(a.json, res)
+    return 0
+
+
+def cmd_mixer_cases(a) -> int:
+    from .mixer import CASES_PATH, write_cases
+
+    path = write_cases(Path(a.out) if a.out else CASES_PATH)
+    print(f"wrote {path}")
+    return 0
+
+
+def cmd_gp_vs_exact(a) -> int:
+    from .gp_compare import compare_with_exact_gp
+
+    res = compare_with_exact_gp(a.maps, trajectories=a.trajectories, seed=a.seed, plot=a.plot)
+    _write_json(a.json, res)
+    return 0
+
+
+def cmd_demo(a) -> int:
+    from .demo import run_demo
+
+    res = run_demo(a.maps, out_dir=a.out, boats=a.boats, seed=a.seed)
+    _write_json(None, res)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m training", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+
+    g = sub.add_parser("generate-maps", help="random lakes: train and unseen test maps (.npz + PNG)")
+    g.add_argument("--out", default="data/maps", help="writes OUT/train and OUT/test (default: data/maps)")
+    g.add_argument("--train", type=int, default=120, help="training maps (default 120)")
+    g.add_argument("--test", type=int, default=100, help="unseen test maps, disjoint seeds (default 100)")
+    g.add_argument("--depth-limit", type=float, default=3.0, help="L_d in metres the lakes are built around")
+    g.add_argument("--no-png", action="store_true", help="skip the PNG of each map")
+    g.set_defaults(func=cmd_generate_maps)
+
+    b = sub.add_parser("bench", help="env-steps/s of the vectorized world vs a gymnasium SyncVectorEnv")
+    b.add_argument("--maps", default="data/maps/train")
+    b.add_argument("--n-envs", type=int, default=256)
+    b.add_argument("--steps", type=int, default=400)
+    b.add_argument("--sync-steps", type=int, default=40)
+    b.add_argument("--variants", default="gp,privileged,no_gp", help="comma-separated; the first is the headline")
+    b.add_argument("--json", help="write the results here")
+    b.set_defaults(func=cmd_bench)
+
+    d = sub.add_parser("difficulty", help="how often the straight line is unsafe; a depth-blind controller's success")
+    d.add_argument("--maps", default="data/maps/test")
+    d.add_argument("--episodes", type=int, default=1000)
+    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--json")
+    d.set_defaults(func=cmd_difficulty)
+
+    m = sub.add_parser("mixer-cases", help="regenerate protocol/vectors/mixer_cases.json")
+    m.add_argument("--out")
+    m.set_defaults(func=cmd_mixer_cases)
+
+    e = sub.add_parser("gp-vs-exact", help="RMSE and update time of the belief vs an exact GP (scikit-learn)")
+    e.add_argument("--maps", default="data/maps/test")
+    e.add_argument("--trajectories", type=int, default=10)
+    e.add_argument("--seed", type=int, default=0)
+    e.add_argument("--plot", help="PNG of one trajectory's maps")
+    e.add_argument("--json")
+    e.set_defaults(func=cmd_gp_vs_exact)
+
+    s = sub.add_parser("demo", help="a few boats on an unseen lake; PNG of their trajectories")
+    s.add_argument("--maps", default="data/maps/test")
+    s.add_argument("--out", default="runs/demo")
+    s.add_argument("--boats", type=int, default=6)
+    s.add_argument("--seed", type=int, default=0)
+    s.set_defaults(func=cmd_demo)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (FileNotFoundError, ValueError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,90 @@
+"""How hard the episodes are: straight-line crossings and a depth-blind controller.
+
+For the default episode sampling (start and target in safe water, at least
+``min_start_target_m`` apart) this reports the fraction of episodes whose
+straight segment from start to target crosses unsafe water, and the success
+of ``goal_seeking_action`` (drive at the target, ignore depth).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .mapset import MapSet
+from .world import DEPTH_BREAK, SUCCESS, BoatWorld
+
+
+def straight_line_unsafe(maps: MapSet, map_index: np.ndarray, start_xy: np.ndarray, target_xy: np.ndarray, step_m: float = 0.1) -> np.ndarray:
+    """(N,) bool: the segment start -> target passes unsafe water (shore or > L_d)."""
+    t = maps.task
+    length = np.hypot(*(target_xy - start_xy).T)
+    k = int(np.ceil(length.max() / step_m)) + 1
+    s = np.linspace(0.0, 1.0, k)
+    pts = start_xy[:, None, :] + s[None, :, None] * (target_xy - start_xy)[:, None, :]
+    d = maps.depth_at(map_index, pts)
+    return ((d > t.depth_limit_m) | (d < t.shore_depth_m)).any(axis=1)
+
+
+def goal_seeking_action(world: BoatWorld) -> np.ndarray:
+    """Turn toward the target and drive at it; knows nothing of depth."""
+    rel = world.target_xy - world.state.xy()
+    bearing = (np.arctan2(rel[:, 1], rel[:, 0]) - world.state.psi + np.pi) % (2 * np.pi) - np.pi
+    u = np.clip(1.0 - np.abs(bearing) / (np.pi / 2), 0.0, 1.0)
+    w = np.clip(2.0 * bearing, -1.0, 1.0)
+    return np.stack([u, w], axis=1)
+
+
+def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False) -> dict:
+    """Run ``episodes`` episodes (spread over the world's boats) with ``policy(world)``.
+
+    Returns per-episode arrays: outcome, length, map index, start, target."""
+    from tqdm import tqdm
+
+    n = world.n
+    world.reset()
+    rec = {"outcome": [], "length": [], "map_index": [], "start_xy": [], "target_xy": []}
+    started = n
+    active = np.ones(n, dtype=bool)
+    cur = {"map_index": world.map_index.copy(), "start_xy": world.start_xy.copy(), "target_xy": world.target_xy.copy()}
+    bar = tqdm(total=episodes, desc="episodes", disable=not progress, unit="ep")
+    done_count = 0
+    while done_count < episodes:
+        r = world.step(policy(world), auto_reset=True)
+        done = (r.terminated | r.truncated) & active
+        for i in np.flatnonzero(done):
+            rec["outcome"].append(int(r.outcome[i]))
+            rec["length"].append(int(r.episode_length[i]))
+            for key in cur:
+                rec[key].append(cur[key][i].copy())
+            done_count += 1
+            bar.update(1)
+            if started >= episodes:
+                active[i] = False
+            else:
+                started += 1
+        # The boats that just reset carry their new episode's facts.
+        for key, arr in (("map_index", world.map_index), ("start_xy", world.start_xy), ("target_xy", world.target_xy)):
+            cur[key][done] = arr[done]
+    bar.close()
+    out = {k: np.asarray(v[:episodes]) for k, v in rec.items()}
+    return out
+
+
+def difficulty_report(maps: MapSet, episodes: int = 1000, n_boats: int = 100, seed: int = 0, config=None, progress: bool = False) -> dict:
+    cfg = dict(config or {})
+    cfg.setdefault("variant", "no_gp")  # the controller needs no belief
+    world = BoatWorld(n_boats, cfg, seed=seed, maps=maps)
+    ep = run_episodes(world, goal_seeking_action, episodes, progress=progress)
+    crosses = straight_line_unsafe(maps, ep["map_index"], ep["start_xy"], ep["target_xy"])
+    success = ep["outcome"] == SUCCESS
+    dist = np.hypot(*(ep["target_xy"] - ep["start_xy"]).T)
+    return {
+        "episodes": int(len(success)),
+        "maps": maps.n_maps,
+        "mean_start_target_distance_m": round(float(dist.mean()), 2),
+        "straight_line_unsafe_fraction": round(float(crosses.mean()), 4),
+        "goal_seeking_success_rate": round(float(success.mean()), 4),
+        "goal_seeking_success_rate_when_line_unsafe": round(float(success[crosses].mean()), 4) if crosses.any() else None,
+        "goal_seeking_success_rate_when_line_safe": round(float(success[~crosses].mean()), 4) if (~crosses).any() else None,
+        "goal_seeking_depth_break_rate": round(float((ep["outcome"] == DEPTH_BREAK).mean()), 4),
+    }
