@@ -72,6 +72,19 @@ def cmd_demo(a) -> int:
     return 0
 
 
+def cmd_import_survey(a) -> int:
+    from .maps import plot_map
+    from .survey import import_survey
+
+    dmap = import_survey(a.csv, resolution_m=a.resolution, margin_m=a.margin, max_gap_m=a.max_gap)
+    dmap.save(a.out)
+    png = Path(a.out).with_suffix(".png")
+    plot_map(dmap, png, a.depth_limit)
+    w, h = dmap.extent_m
+    print(f"wrote {a.out} ({dmap.shape[1]} x {dmap.shape[0]} cells, {w:.1f} x {h:.1f} m) and {png}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m training", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -111,6 +124,15 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--plot", help="PNG of one trajectory's maps")
     e.add_argument("--json")
     e.set_defaults(func=cmd_gp_vs_exact)
+
+    i = sub.add_parser("import-survey", help="an xyz survey CSV (x,y,depth or lat,lon,depth) -> a .npz map + PNG")
+    i.add_argument("csv")
+    i.add_argument("--out", required=True, help="the .npz to write")
+    i.add_argument("--resolution", type=float, default=0.1, help="cell size in metres (default 0.1)")
+    i.add_argument("--margin", type=float, default=2.0, help="metres of border around the survey")
+    i.add_argument("--max-gap", type=float, default=2.0, help="cells farther than this from any point become unknown (NaN)")
+    i.add_argument("--depth-limit", type=float, default=3.0, help="L_d drawn on the PNG")
+    i.set_defaults(func=cmd_import_survey)
 
     s = sub.add_parser("demo", help="a few boats on an unseen lake; PNG of their trajectories")
     s.add_argument("--maps", default="data/maps/test")

@@ -150,8 +150,8 @@ def generate_lake(seed: int, cfg: LakeConfig = LakeConfig()) -> DepthMap:
     drop0 = rng.uniform(0.22, 0.42)
     drop1 = drop0 + rng.uniform(0.12, 0.3)
     depth = shelf * _smoothstep(0.0, shelf_w, s) + (deep - shelf) * _smoothstep(drop0, drop1, s)
-    # Land rises beyond the shore.
-    depth = np.where(s < 0, s * shore * 0.4, depth)
+    # Land rises beyond the shore (1 m per m).
+    depth = np.where(s < 0, s * shore, depth)
 
     # Extra holes deeper than the limit, off the centre.
     for _ in range(rng.integers(cfg.holes[0], cfg.holes[1] + 1)):
@@ -174,6 +174,11 @@ def generate_lake(seed: int, cfg: LakeConfig = LakeConfig()) -> DepthMap:
         field = ndimage.gaussian_filter(rng.normal(size=(n, n)), sigma_m / cfg.resolution_m, mode="reflect")
         depth += amp * field / (field.std() + 1e-12)
     depth = ndimage.gaussian_filter(depth, 0.3 / cfg.resolution_m, mode="nearest")
+    # The map's border is always land: a boat leaves the lake only over the shore.
+    edge = int(round(0.5 / cfg.resolution_m))
+    border = np.ones_like(depth, dtype=bool)
+    border[edge:-edge, edge:-edge] = False
+    depth[border] = np.minimum(depth[border], -0.5)
     return DepthMap(depth=depth.astype(np.float32), resolution_m=cfg.resolution_m, name=f"lake_{seed}")
 
 

@@ -1,0 +1,27 @@
+import numpy as np
+
+from training.bench import run_bench
+from training.difficulty import difficulty_report, straight_line_unsafe
+
+
+def test_bench_reports_positive_rates_for_each_variant(lake_dir):
+    res = run_bench(str(lake_dir), n_envs=32, steps=20, sync_steps=5, variants=("gp", "no_gp"), progress=lambda *_: None)
+    assert res["n_envs"] == 32 and res["env_steps_per_s"] > 0 and res["sync_vector_env_steps_per_s"] > 0
+    assert set(res["variants"]) == {"gp", "no_gp"} and res["peak_rss_mb"] > 0
+
+
+def test_straight_line_check_sees_the_deep_water(strip_maps):
+    idx = np.zeros(2, int)
+    start = np.array([[5.0, 8.0], [5.0, 8.0]])
+    target = np.array([[35.0, 8.0], [35.0, 14.0]])  # along the strip / into the deep
+    assert straight_line_unsafe(strip_maps, idx, start, target).tolist() == [False, True]
+
+
+def test_depth_blind_controller_fails_where_the_line_is_unsafe(lake_maps):
+    r = difficulty_report(lake_maps, episodes=120, n_boats=40)
+    assert r["episodes"] == 120
+    assert 0.0 <= r["straight_line_unsafe_fraction"] <= 1.0
+    if r["goal_seeking_success_rate_when_line_unsafe"] is not None:
+        assert r["goal_seeking_success_rate_when_line_unsafe"] < 0.2
+    if r["goal_seeking_success_rate_when_line_safe"] is not None:
+        assert r["goal_seeking_success_rate_when_line_safe"] > 0.6

@@ -1,0 +1,144 @@
+import math
+
+import numpy as np
+import pytest
+
+from companion.geo import LocalFrame
+from training.cli import main as cli
+from training.maps import TEST_SEED_BASE, DepthMap, MapFormatError, generate_lake, load_map, map_seeds
+from training.mapset import MapSet, TaskConfig
+from training.survey import SurveyError, import_survey
+
+
+def test_generator_is_deterministic_and_seeds_are_disjoint():
+    a, b, c = generate_lake(1000), generate_lake(1000), generate_lake(1001)
+    np.testing.assert_array_equal(a.depth, b.depth)
+    assert not np.array_equal(a.depth, c.depth)
+    assert set(map_seeds("train", 120)).isdisjoint(map_seeds("test", 100))
+    assert min(map_seeds("test", 100)) == TEST_SEED_BASE
+
+
+@pytest.mark.parametrize("seed", map_seeds("train", 3) + map_seeds("test", 2))
+def test_lakes_have_shore_safe_band_and_basins_deeper_than_the_limit(seed):
+    d = generate_lake(seed).depth
+    assert d.shape == (500, 500)
+    assert (d <= 0).mean() > 0.2  # shore and land all around
+    assert ((d >= 1.0) & (d <= 2.0)).mean() > 0.05  # the safe band
+    assert (d > 3.0).mean() > 0.02  # deeper than L_d
+    # the border is land: a boat can only leave the lake over the shore
+    assert (d[0] <= 0).all() and (d[-1] <= 0).all() and (d[:, 0] <= 0).all() and (d[:, -1] <= 0).all()
+
+
+def test_map_file_round_trip_and_clear_errors(tmp_path):
+    m = DepthMap(depth=np.arange(12, dtype=np.float32).reshape(3, 4), resolution_m=0.5, name="pond", origin_lat=46.1, origin_lon=11.2)
+    m.save(tmp_path / "pond.npz")
+    back = load_map(tmp_path / "pond.npz")
+    np.testing.assert_array_equal(back.depth, m.depth)
+    assert (back.resolution_m, back.name, back.origin_lat, back.origin_lon) == (0.5, "pond", 46.1, 11.2)
+    np.savez(tmp_path / "bad.npz", depth=np.zeros((3, 3)))
+    with pytest.raises(MapFormatError, match="resolution_m"):
+        load_map(tmp_path / "bad.npz")
+    (tmp_path / "junk.npz").write_text("not a zip")
+    with pytest.raises(MapFormatError, match="not a readable"):
+        load_map(tmp_path / "junk.npz")
+    np.savez(tmp_path / "flat.npz", depth=np.zeros(5), resolution_m=0.1)
+    with pytest.raises(MapFormatError, match="2-D"):
+        load_map(tmp_path / "flat.npz")
+
+
+def test_nan_land_in_external_maps_is_treated_as_shore(strip_maps):
+    from conftest import strip_lake
+
+    m = strip_lake()
+    m.depth[m.depth <= 0] = np.nan
+    ms = MapSet([m], TaskConfig(goals_per_map=2))
+    assert ms.depth_at(np.array([0]), np.array([[10.0, 1.0]]))[0] < 0
+
+
+def test_geodesic_is_the_path_length_through_safe_water(strip_maps):
+    ms = strip_maps
+    for g in range(ms.goals_per_map):
+        goal = ms.goals_xy[0, g]
+        starts = ms.coarse_cell_centre(ms.starts_of(0, g))
+        assert (np.hypot(*(starts - goal).T) >= ms.task.min_start_target_m - 1e-9).all()
+        geo = ms.geodesic_at(np.zeros(len(starts), int), np.full(len(starts), g), starts)
+        straight = np.hypot(*(starts - goal).T)
+        # the strip is convex: geodesic ~ straight line (8-connected grid: <= 8.3 % longer)
+        assert (geo >= straight - 1e-6).all() and (geo <= straight * 1.083 + 0.5).all()
+
+
+def test_geodesic_goes_around_a_wall():
+    from scipy.sparse.csgraph import dijkstra
+
+    from training.mapset import _grid_graph
+
+    res = 0.1
+    depth = np.full((200, 300), 1.5, dtype=np.float32)  # 30 x 20 m pond
+    depth[:, :5] = depth[:, -5:] = -1
+    depth[:5] = depth[-5:] = -1
+    depth[:160, 145:155] = -1  # a wall from the south shore to y = 16 m
+    ms = MapSet([DepthMap(depth, res)], TaskConfig(goals_per_map=1, min_start_target_m=5.0))
+    safe, _ = ms.coarse_masks()
+    wg = safe.shape[2]
+    a, b = 6 * wg + 20, 6 * wg + 40  # (10.25, 3.25) m and (20.25, 3.25) m
+    dist = dijkstra(_grid_graph(safe[0], ms.geo_cell_m), directed=False, indices=a)[b]
+    # over the wall's end at y = 16 m and back: at least 2 * 12.75 m
+    assert dist > 2 * 12.75 and np.isfinite(dist)
+
+
+def test_import_survey_xy_csv_reconstructs_a_plane(tmp_path):
+    rng = np.random.default_rng(0)
+    x, y = rng.uniform(0, 20, 800), rng.uniform(0, 10, 800)
+    d = 0.5 + 0.1 * x + 0.05 * y
+    p = tmp_path / "s.csv"
+    p.write_text("x,y,depth\n" + "\n".join(f"{a:.3f},{b:.3f},{c:.4f}" for a, b, c in zip(x, y, d)))
+    m = import_survey(p, resolution_m=0.5, margin_m=2.0)
+    gx = (np.arange(m.shape[1]) + 0.5) * 0.5 - 2.0 + x.min()
+    gy = (np.arange(m.shape[0]) + 0.5) * 0.5 - 2.0 + y.min()
+    truth = 0.5 + 0.1 * gx[None, :] + 0.05 * gy[:, None]
+    inside = np.isfinite(m.depth)
+    assert inside.mean() > 0.5
+    assert np.abs(m.depth[inside] - truth[inside]).max() < 0.01
+    assert np.isnan(m.depth[0, 0])  # the margin beyond the survey is unknown
+
+
+def test_import_survey_latlon_sets_the_origin(tmp_path):
+    frame = LocalFrame(46.0, 11.0)
+    xs, ys = np.meshgrid(np.linspace(0, 30, 16), np.linspace(0, 20, 11))
+    lat, lon = frame.to_latlon(xs.ravel(), ys.ravel())
+    p = tmp_path / "ll.csv"
+    p.write_text("lat,lon,depth\n" + "\n".join(f"{a:.8f},{b:.8f},1.5" for a, b in zip(lat, lon)))
+    m = import_survey(p, resolution_m=0.5, margin_m=1.0)
+    assert m.origin_lat == pytest.approx(46.0 - 1.0 / 111_000, abs=2e-6)
+    w, h = m.extent_m
+    assert w == pytest.approx(32.0, abs=0.6) and h == pytest.approx(22.0, abs=0.6)
+
+
+def test_import_survey_errors_name_the_line(tmp_path):
+    p = tmp_path / "bad.csv"
+    p.write_text("x,y,depth\n1,2,3\n4,five,6\n")
+    with pytest.raises(SurveyError, match="line 3"):
+        import_survey(p)
+    p.write_text("east,north,z\n1,2,3\n")
+    with pytest.raises(SurveyError, match="header"):
+        import_survey(p)
+    assert cli(["import-survey", str(p), "--out", str(tmp_path / "o.npz")]) == 2
+
+
+def test_generate_maps_cli_writes_npz_and_png(tmp_path):
+    assert cli(["generate-maps", "--out", str(tmp_path), "--train", "2", "--test", "1"]) == 0
+    train = sorted((tmp_path / "train").glob("*.npz"))
+    test = sorted((tmp_path / "test").glob("*.npz"))
+    assert len(train) == 2 and len(test) == 1
+    assert all(p.with_suffix(".png").stat().st_size > 10_000 for p in train + test)
+    assert load_map(train[0]).resolution_m == pytest.approx(0.1)
+
+
+def test_local_frame_round_trip_and_scale():
+    f = LocalFrame(46.0, 11.0)
+    x, y = f.to_xy(46.0 + 1e-3, 11.0 + 1e-3)
+    assert y == pytest.approx(111.1, rel=0.002) and x == pytest.approx(77.3, rel=0.01)
+    lat, lon = f.to_latlon(x, y)
+    assert lat == pytest.approx(46.001, abs=1e-12) and lon == pytest.approx(11.001, abs=1e-12)
+    with pytest.raises(ValueError):
+        LocalFrame(95.0, 0.0)
