@@ -32,8 +32,9 @@ class RandomizationConfig:
     """Delay from a sample to its command reaching the thrusters (s)."""
     latency_jitter_s: float = 0.0
     """Per-step delay drawn uniformly in mean +/- jitter (clipped to [0, dt])."""
-    sbes_noise_m: tuple[float, float] = (0.05, 0.05)
-    """Per episode the echosounder's sigma is drawn uniformly in this range (m)."""
+    sbes_noise_m: tuple[float, float] = (0.02, 0.02)
+    """Per episode the echosounder's sigma is drawn uniformly in this range (m).
+    2 cm is a Ping1D's 0.5 % of range at 2-4 m."""
     sbes_dropout: float = 0.0
     """Probability that a step has no new depth reading."""
     sbes_age_max_s: float = 0.0
@@ -46,7 +47,7 @@ DEPLOYMENT_RANDOMIZATION = RandomizationConfig(
     current_max_mps=0.1,
     latency_mean_s=0.05,
     latency_jitter_s=0.03,
-    sbes_noise_m=(0.02, 0.1),
+    sbes_noise_m=(0.01, 0.08),
     sbes_dropout=0.05,
     sbes_age_max_s=0.1,
     thruster_asymmetry=0.1,

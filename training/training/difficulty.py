@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .baselines import goal_seeking
 from .mapset import MapSet
 from .world import DEPTH_BREAK, SUCCESS, BoatWorld
 
@@ -26,12 +27,10 @@ def straight_line_unsafe(maps: MapSet, map_index: np.ndarray, start_xy: np.ndarr
 
 
 def goal_seeking_action(world: BoatWorld) -> np.ndarray:
-    """Turn toward the target and drive at it; knows nothing of depth."""
+    """``baselines.goal_seeking`` on the boats' true bearing to their targets."""
     rel = world.target_xy - world.state.xy()
     bearing = (np.arctan2(rel[:, 1], rel[:, 0]) - world.state.psi + np.pi) % (2 * np.pi) - np.pi
-    u = np.clip(1.0 - np.abs(bearing) / (np.pi / 2), 0.0, 1.0)
-    w = np.clip(2.0 * bearing, -1.0, 1.0)
-    return np.stack([u, w], axis=1)
+    return goal_seeking(bearing)
 
 
 def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False) -> dict:

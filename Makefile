@@ -1,0 +1,43 @@
+# The README's two commands: `make demo` runs the main job, `make test` every suite.
+# Both set themselves up on a fresh machine (a virtual environment in .venv).
+
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.stamp-install
+MAPS   := data/maps/.stamp
+
+.PHONY: setup test demo maps bench difficulty gp-vs-exact clean
+
+$(STAMP): companion/pyproject.toml training/pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install --upgrade --quiet pip
+	$(VENV)/bin/pip install --quiet -e companion -e "training[dev]"
+	touch $@
+
+setup: $(STAMP)
+
+# 120 training and 100 unseen test lakes (disjoint seeds), with a PNG each.
+$(MAPS): $(STAMP) training/training/maps.py
+	$(PY) -m training generate-maps --out data/maps
+	touch $@
+
+maps: $(MAPS)
+
+test: setup
+	$(PY) -m pytest -q companion/tests training/tests
+
+demo: setup $(MAPS)
+	$(PY) -m training demo --maps data/maps/test --out runs/demo
+
+bench: setup $(MAPS)
+	$(PY) -m training bench --json training/results/bench.json
+
+difficulty: setup $(MAPS)
+	$(PY) -m training difficulty --maps data/maps/test --episodes 1000 --json training/results/difficulty_test_maps.json
+
+gp-vs-exact: setup $(MAPS)
+	$(PY) -m training gp-vs-exact --maps data/maps/test --trajectories 10 --plot training/results/gp_vs_exact.png --json training/results/gp_vs_exact.json
+
+clean:
+	rm -rf runs build
