@@ -14,7 +14,8 @@ def test_generator_is_deterministic_and_seeds_are_disjoint():
     a, b, c = generate_lake(1000), generate_lake(1000), generate_lake(1001)
     np.testing.assert_array_equal(a.depth, b.depth)
     assert not np.array_equal(a.depth, c.depth)
-    assert set(map_seeds("train", 120)).isdisjoint(map_seeds("test", 100))
+    splits = [set(map_seeds(s, 200)) for s in ("train", "val", "test")]
+    assert splits[0].isdisjoint(splits[1]) and splits[0].isdisjoint(splits[2]) and splits[1].isdisjoint(splits[2])
     assert min(map_seeds("test", 100)) == TEST_SEED_BASE
 
 
@@ -126,7 +127,7 @@ def test_import_survey_errors_name_the_line(tmp_path):
 
 
 def test_generate_maps_cli_writes_npz_and_png(tmp_path):
-    assert cli(["generate-maps", "--out", str(tmp_path), "--train", "2", "--test", "1"]) == 0
+    assert cli(["generate-maps", "--out", str(tmp_path), "--train", "2", "--val", "0", "--test", "1"]) == 0
     train = sorted((tmp_path / "train").glob("*.npz"))
     test = sorted((tmp_path / "test").glob("*.npz"))
     assert len(train) == 2 and len(test) == 1

@@ -22,7 +22,7 @@ def cmd_generate_maps(a) -> int:
 
     cfg = LakeConfig(depth_limit_m=a.depth_limit)
     out = Path(a.out)
-    for split, count in (("train", a.train), ("test", a.test)):
+    for split, count in (("train", a.train), ("val", a.val), ("test", a.test)):
         if count:
             paths = generate_maps(out / split, split, count, cfg, png=not a.no_png)
             print(f"{split}: {len(paths)} maps in {out / split}")
@@ -85,6 +85,14 @@ def cmd_import_survey(a) -> int:
     return 0
 
 
+def cmd_train(a) -> int:
+    from .train import train_from_cli
+
+    run_dir = train_from_cli(a.config, a.resume, a.seed, a.total_timesteps, ["python", "-m", "training", *sys.argv[1:]])
+    print(f"run directory: {run_dir}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m training", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -92,6 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
     g = sub.add_parser("generate-maps", help="random lakes: train and unseen test maps (.npz + PNG)")
     g.add_argument("--out", default="data/maps", help="writes OUT/train and OUT/test (default: data/maps)")
     g.add_argument("--train", type=int, default=120, help="training maps (default 120)")
+    g.add_argument("--val", type=int, default=20, help="held-out maps for evaluation during training (default 20)")
     g.add_argument("--test", type=int, default=100, help="unseen test maps, disjoint seeds (default 100)")
     g.add_argument("--depth-limit", type=float, default=3.0, help="L_d in metres the lakes are built around")
     g.add_argument("--no-png", action="store_true", help="skip the PNG of each map")
@@ -133,6 +142,13 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--max-gap", type=float, default=2.0, help="cells farther than this from any point become unknown (NaN)")
     i.add_argument("--depth-limit", type=float, default=3.0, help="L_d drawn on the PNG")
     i.set_defaults(func=cmd_import_survey)
+
+    t = sub.add_parser("train", help="SAC on the vectorized world (YAML config per variant)")
+    t.add_argument("--config", help="e.g. training/training/configs/gp.yaml")
+    t.add_argument("--resume", help="a run directory: continue from its last checkpoint")
+    t.add_argument("--seed", type=int)
+    t.add_argument("--total-timesteps", type=int)
+    t.set_defaults(func=cmd_train)
 
     s = sub.add_parser("demo", help="a few boats on an unseen lake; PNG of their trajectories")
     s.add_argument("--maps", default="data/maps/test")

@@ -21,7 +21,8 @@ import numpy as np
 from scipy import ndimage
 
 TRAIN_SEED_BASE = 1_000
-TEST_SEED_BASE = 900_000  # disjoint from every training seed
+VAL_SEED_BASE = 500_000  # held-out maps for evaluation during training
+TEST_SEED_BASE = 900_000  # the unseen maps of the tables; disjoint from both
 
 
 @dataclass
@@ -192,7 +193,7 @@ def _box_radius(theta: np.ndarray, cx: float, cy: float, size: float) -> np.ndar
 
 
 def map_seeds(split: str, count: int) -> list[int]:
-    base = {"train": TRAIN_SEED_BASE, "test": TEST_SEED_BASE}[split]
+    base = {"train": TRAIN_SEED_BASE, "val": VAL_SEED_BASE, "test": TEST_SEED_BASE}[split]
     return [base + i for i in range(count)]
 
 
@@ -233,7 +234,7 @@ def generate_maps(
     png: bool = True,
     progress: bool = True,
 ) -> list[Path]:
-    """Write ``count`` lakes of ``split`` ("train" or "test") as .npz (+ PNG)."""
+    """Write ``count`` lakes of ``split`` ("train", "val" or "test") as .npz (+ PNG)."""
     from tqdm import tqdm
 
     out = Path(out_dir)

@@ -1,0 +1,60 @@
+"""Smoke tests: the real training entry point with tiny budgets."""
+
+import csv
+
+import pytest
+import yaml
+
+from training.cli import main as cli
+from training.train import TrainConfig
+
+
+def write_config(tmp_path, lake_dir, total=600):
+    cfg = {
+        "name": "smoke",
+        "total_timesteps": total,
+        "n_envs": 4,
+        "world": {"variant": "gp", "maps_dir": str(lake_dir), "max_steps": 50},
+        "sac": {"learning_starts": 100, "gradient_steps": 1, "buffer_size": 5000, "batch_size": 32, "net_arch": [32, 32]},
+        "eval_maps_dir": str(lake_dir),
+        "eval_every_steps": 300,
+        "eval_episodes": 8,
+        "checkpoint_every_steps": 300,
+        "runs_dir": str(tmp_path / "runs"),
+    }
+    path = tmp_path / "smoke.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir):
+    path = write_config(tmp_path, lake_dir)
+    assert cli(["train", "--config", str(path)]) == 0
+    (run,) = (tmp_path / "runs").iterdir()
+    assert run.name.startswith("gp__smoke__0__")
+    for name in ("final_model.zip", "best_model.zip", "config.yaml", "world_config.yaml", "command.txt", "progress.csv"):
+        assert (run / name).exists(), name
+    assert list(run.glob("events.out.tfevents.*"))
+    with open(run / "eval.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["timesteps"]) for r in rows] == [300, 600]
+    assert all(0.0 <= float(r["success_rate"]) <= 1.0 for r in rows)
+    assert TrainConfig.load(run / "config.yaml").world["variant"] == "gp"
+    # Resume to a larger budget: continues from the checkpoint, appends to eval.csv.
+    assert cli(["train", "--resume", str(run), "--total-timesteps", "900"]) == 0
+    with open(run / "eval.csv") as f:
+        steps = [int(r["timesteps"]) for r in csv.DictReader(f)]
+    assert steps == [300, 600, 900]
+    assert (run / "checkpoints" / "last_step.txt").read_text().strip() == "900"
+    assert len((run / "command.txt").read_text().splitlines()) == 2
+
+
+def test_bad_train_config_fails_before_training(tmp_path):
+    p = tmp_path / "bad.yaml"
+    p.write_text("name: x\nwrold: {}\n")
+    with pytest.raises(ValueError, match="unknown keys \\['wrold'\\]"):
+        TrainConfig.load(p)
+    p.write_text("name: x\nworld: {variant: gps}\n")
+    with pytest.raises(ValueError, match="variant"):
+        TrainConfig.load(p)
+    assert cli(["train", "--config", str(p)]) == 2

@@ -1,0 +1,261 @@
+"""Train a policy with Stable-Baselines3 SAC on the vectorized boat world.
+
+    python -m training train --config training/training/configs/gp.yaml [--seed 1]
+    python -m training train --resume runs/train/<run>      # continue from its last checkpoint
+
+Every run writes, under ``runs/train/{variant}__{name}__{seed}__{time}/``:
+``config.yaml`` (the resolved config), ``command.txt``, ``world_config.yaml``,
+``progress.csv`` and TensorBoard events (SB3's logger), ``eval.csv``
+(success / depth breaks on held-out maps), ``checkpoints/`` (model and the
+replay buffer for resume), ``best_model.zip`` and ``final_model.zip``.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import shlex
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .config import WorldConfig
+
+
+@dataclass
+class SACSettings:
+    """SB3 SAC hyperparameters (RL Zoo style; no eval of strings)."""
+
+    learning_rate: float = 3e-4
+    buffer_size: int = 1_000_000
+    batch_size: int = 256
+    gamma: float = 0.99
+    tau: float = 0.005
+    train_freq: int = 1
+    """Vectorized steps between updates (each adds n_envs transitions)."""
+    gradient_steps: int = 4
+    """Gradient steps per update; with n_envs = 16 this is 1 per 4 transitions."""
+    learning_starts: int = 10_000
+    ent_coef: str | float = "auto"
+    net_arch: list[int] = field(default_factory=lambda: [256, 256])
+
+
+@dataclass
+class TrainConfig:
+    name: str = "default"
+    """Experiment name (part of the run directory)."""
+    seed: int = 0
+    total_timesteps: int = 2_000_000
+    """Environment transitions (all boats together)."""
+    n_envs: int = 16
+    world: dict[str, Any] = field(default_factory=dict)
+    """Overrides of training.config.WorldConfig (variant, randomization, ...)."""
+    sac: SACSettings = field(default_factory=SACSettings)
+    eval_maps_dir: str = "data/maps/val"
+    eval_every_steps: int = 50_000
+    eval_episodes: int = 200
+    checkpoint_every_steps: int = 250_000
+    runs_dir: str = "runs/train"
+    torch_threads: int = 2
+
+    @property
+    def variant(self) -> str:
+        return WorldConfig.from_any(self.world).variant
+
+    @classmethod
+    def load(cls, path: str | Path, **overrides) -> "TrainConfig":
+        with open(path) as f:
+            raw = yaml.safe_load(f) or {}
+        raw.update({k: v for k, v in overrides.items() if v is not None})
+        return cls.from_dict(raw, where=str(path))
+
+    @classmethod
+    def from_dict(cls, raw: dict, where: str = "config") -> "TrainConfig":
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(raw) - names
+        if unknown:
+            raise ValueError(f"{where}: unknown keys {sorted(unknown)}; expected some of {sorted(names)}")
+        raw = dict(raw)
+        sac = raw.pop("sac", {}) or {}
+        sac_names = {f.name for f in dataclasses.fields(SACSettings)}
+        if set(sac) - sac_names:
+            raise ValueError(f"{where}: sac: unknown keys {sorted(set(sac) - sac_names)}")
+        cfg = cls(sac=SACSettings(**sac), **raw)
+        WorldConfig.from_any(cfg.world)  # validate now, not an hour into the run
+        return cfg
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def run_name(cfg: TrainConfig) -> str:
+    return f"{cfg.variant}__{cfg.name}__{cfg.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def evaluate_sb3(model, world, episodes: int) -> dict:
+    """Deterministic episodes of an SB3 model in a BoatWorld (fixed seed each call)."""
+    from .difficulty import run_episodes
+    from .world import DEPTH_BREAK, SUCCESS
+
+    world.seed(12345)
+    ep = run_episodes(world, lambda w: model.predict(w.obs, deterministic=True)[0], episodes)
+    success = ep["outcome"] == SUCCESS
+    return {
+        "success_rate": float(success.mean()),
+        "depth_break_rate": float((ep["outcome"] == DEPTH_BREAK).mean()),
+        "mean_episode_length": float(ep["length"].mean()),
+    }
+
+
+def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm import tqdm
+
+    class Progress(BaseCallback):
+        def _on_training_start(self):
+            self.bar = tqdm(total=cfg.total_timesteps, initial=self.model.num_timesteps, unit="step", desc=run_dir.name, mininterval=5)
+            self.last = self.model.num_timesteps
+
+        def _on_step(self):
+            self.bar.update(self.model.num_timesteps - self.last)
+            self.last = self.model.num_timesteps
+            return True
+
+        def _on_training_end(self):
+            self.bar.close()
+
+    class EvalAndCheckpoint(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.best = -1.0
+            self.next_eval = 0
+            self.next_ckpt = 0
+
+        def _on_training_start(self):
+            n = self.model.num_timesteps
+            self.next_eval = (n // cfg.eval_every_steps + 1) * cfg.eval_every_steps
+            self.next_ckpt = (n // cfg.checkpoint_every_steps + 1) * cfg.checkpoint_every_steps
+            path = run_dir / "eval.csv"
+            if path.exists():
+                with open(path) as f:
+                    rows = list(csv.DictReader(f))
+                self.best = max([float(r["success_rate"]) for r in rows] or [-1.0])
+
+        def _on_step(self):
+            n = self.model.num_timesteps
+            if n >= self.next_eval:
+                self.next_eval += cfg.eval_every_steps
+                t0 = time.time()
+                res = evaluate_sb3(self.model, eval_world, cfg.eval_episodes)
+                for k, v in res.items():
+                    self.logger.record(f"eval/{k}", v)
+                path = run_dir / "eval.csv"
+                new = not path.exists()
+                with open(path, "a", newline="") as f:
+                    w = csv.DictWriter(f, fieldnames=["timesteps", "wall_s", *res])
+                    if new:
+                        w.writeheader()
+                    w.writerow({"timesteps": n, "wall_s": round(time.time() - start_time, 1), **{k: round(v, 4) for k, v in res.items()}})
+                if res["success_rate"] > self.best:
+                    self.best = res["success_rate"]
+                    self.model.save(run_dir / "best_model.zip")
+                tqdm.write(f"[{n:,} steps] eval: success {res['success_rate']:.3f}, depth breaks {res['depth_break_rate']:.3f} ({time.time() - t0:.0f} s)")
+            if n >= self.next_ckpt:
+                self.next_ckpt += cfg.checkpoint_every_steps
+                save_checkpoint(self.model, run_dir)
+            return True
+
+    start_time = time.time()
+    return [Progress(), EvalAndCheckpoint()]
+
+
+def save_checkpoint(model, run_dir: Path) -> None:
+    ck = run_dir / "checkpoints"
+    ck.mkdir(exist_ok=True)
+    model.save(ck / "last_model.zip")
+    model.save_replay_buffer(ck / "last_replay_buffer.pkl")
+    (ck / "last_step.txt").write_text(f"{model.num_timesteps}\n")
+
+
+def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, argv: list[str] | None = None) -> Path:
+    import torch
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from .envs import make_vec_env
+    from .mapset import MapSet
+    from .world import BoatWorld
+
+    torch.set_num_threads(cfg.torch_threads)
+    world_cfg = WorldConfig.from_any(cfg.world)
+    run_dir = Path(run_dir) if run_dir else Path(cfg.runs_dir) / run_name(cfg)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+    (run_dir / "world_config.yaml").write_text(yaml.safe_dump(_plain(world_cfg.to_dict()), sort_keys=False))
+    with open(run_dir / "command.txt", "a") as f:
+        f.write(shlex.join(argv if argv is not None else sys.argv) + "\n")
+
+    train_maps = MapSet.from_dir(world_cfg.maps_dir, world_cfg.task, limit=world_cfg.max_maps, progress=True)
+    env = VecMonitor(make_vec_env(cfg.n_envs, world_cfg, seed=cfg.seed, maps=train_maps))
+    eval_maps = MapSet.from_dir(cfg.eval_maps_dir, world_cfg.task, progress=True)
+    eval_world = BoatWorld(min(100, cfg.eval_episodes), world_cfg, seed=0, maps=eval_maps)
+    logger = configure(str(run_dir), ["csv", "tensorboard"])
+    ckpt = run_dir / "checkpoints" / "last_model.zip"
+    if resume:
+        if not ckpt.exists():
+            raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from ({ckpt})")
+        model = SAC.load(ckpt, env=env, device="cpu")
+        model.load_replay_buffer(run_dir / "checkpoints" / "last_replay_buffer.pkl")
+    else:
+        s = cfg.sac
+        model = SAC(
+            "MlpPolicy",
+            env,
+            learning_rate=s.learning_rate,
+            buffer_size=s.buffer_size,
+            batch_size=s.batch_size,
+            gamma=s.gamma,
+            tau=s.tau,
+            train_freq=s.train_freq,
+            gradient_steps=s.gradient_steps,
+            learning_starts=s.learning_starts,
+            ent_coef=s.ent_coef,
+            policy_kwargs={"net_arch": list(s.net_arch)},
+            seed=cfg.seed,
+            device="cpu",
+            verbose=0,
+        )
+    model.set_logger(logger)
+    remaining = cfg.total_timesteps - model.num_timesteps
+    if remaining > 0:
+        model.learn(remaining, callback=make_callbacks(cfg, run_dir, eval_world), reset_num_timesteps=not resume, log_interval=10)
+    model.save(run_dir / "final_model.zip")
+    save_checkpoint(model, run_dir)
+    env.close()
+    return run_dir
+
+
+def _plain(obj):
+    """Tuples to lists, so the YAML is plain."""
+    if isinstance(obj, dict):
+        return {k: _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    return obj
+
+
+def train_from_cli(config: str | None, resume: str | None, seed: int | None, total_timesteps: int | None, argv: list[str]) -> Path:
+    if resume:
+        run_dir = Path(resume)
+        cfg = TrainConfig.load(run_dir / "config.yaml", total_timesteps=total_timesteps)
+        return train(cfg, run_dir, resume=True, argv=argv)
+    if not config:
+        raise ValueError("train: give --config FILE (or --resume RUN_DIR)")
+    cfg = TrainConfig.load(config, seed=seed, total_timesteps=total_timesteps)
+    return train(cfg, argv=argv)
