@@ -93,6 +93,27 @@ def cmd_train(a) -> int:
     return 0
 
 
+def cmd_evaluate(a) -> int:
+    from .evaluate import evaluate, write_episodes_csv
+
+    res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed)
+    _write_json(a.json, res)
+    if a.json:
+        csv_path = Path(a.json).with_suffix(".episodes.csv")
+        write_episodes_csv(csv_path, ep)
+        print(f"wrote {csv_path}", file=sys.stderr)
+    return 0
+
+
+def cmd_export(a) -> int:
+    from .export import export_onnx, max_abs_difference
+
+    out = export_onnx(a.model, a.out)
+    diff = max_abs_difference(a.model, out)
+    print(f"wrote {out}; max |onnx - sb3| over 1000 observations: {diff:.2e}")
+    return 0 if diff <= 1e-5 else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m training", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -149,6 +170,19 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--seed", type=int)
     t.add_argument("--total-timesteps", type=int)
     t.set_defaults(func=cmd_train)
+
+    v = sub.add_parser("evaluate", help="run an ONNX policy (or baseline:goal_seeking / baseline:band_follower) on maps")
+    v.add_argument("--policy", required=True)
+    v.add_argument("--maps", default="data/maps/test")
+    v.add_argument("--episodes", type=int, default=1000)
+    v.add_argument("--seed", type=int, default=0)
+    v.add_argument("--json", help="metrics here, and every episode in the .episodes.csv beside it")
+    v.set_defaults(func=cmd_evaluate)
+
+    x = sub.add_parser("export", help="SB3 SAC model -> ONNX (checked against the SB3 actor)")
+    x.add_argument("--model", required=True)
+    x.add_argument("--out", required=True)
+    x.set_defaults(func=cmd_export)
 
     s = sub.add_parser("demo", help="a few boats on an unseen lake; PNG of their trajectories")
     s.add_argument("--maps", default="data/maps/test")

@@ -12,6 +12,7 @@ import numpy as np
 
 from .baselines import goal_seeking
 from .mapset import MapSet
+from .rollout import run_episodes
 from .world import DEPTH_BREAK, SUCCESS, BoatWorld
 
 
@@ -31,42 +32,6 @@ def goal_seeking_action(world: BoatWorld) -> np.ndarray:
     rel = world.target_xy - world.state.xy()
     bearing = (np.arctan2(rel[:, 1], rel[:, 0]) - world.state.psi + np.pi) % (2 * np.pi) - np.pi
     return goal_seeking(bearing)
-
-
-def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False) -> dict:
-    """Run ``episodes`` episodes (spread over the world's boats) with ``policy(world)``.
-
-    Returns per-episode arrays: outcome, length, map index, start, target."""
-    from tqdm import tqdm
-
-    n = world.n
-    world.reset()
-    rec = {"outcome": [], "length": [], "map_index": [], "start_xy": [], "target_xy": []}
-    started = n
-    active = np.ones(n, dtype=bool)
-    cur = {"map_index": world.map_index.copy(), "start_xy": world.start_xy.copy(), "target_xy": world.target_xy.copy()}
-    bar = tqdm(total=episodes, desc="episodes", disable=not progress, unit="ep")
-    done_count = 0
-    while done_count < episodes:
-        r = world.step(policy(world), auto_reset=True)
-        done = (r.terminated | r.truncated) & active
-        for i in np.flatnonzero(done):
-            rec["outcome"].append(int(r.outcome[i]))
-            rec["length"].append(int(r.episode_length[i]))
-            for key in cur:
-                rec[key].append(cur[key][i].copy())
-            done_count += 1
-            bar.update(1)
-            if started >= episodes:
-                active[i] = False
-            else:
-                started += 1
-        # The boats that just reset carry their new episode's facts.
-        for key, arr in (("map_index", world.map_index), ("start_xy", world.start_xy), ("target_xy", world.target_xy)):
-            cur[key][done] = arr[done]
-    bar.close()
-    out = {k: np.asarray(v[:episodes]) for k, v in rec.items()}
-    return out
 
 
 def difficulty_report(maps: MapSet, episodes: int = 1000, n_boats: int = 100, seed: int = 0, config=None, progress: bool = False) -> dict:

@@ -99,7 +99,7 @@ def run_name(cfg: TrainConfig) -> str:
 
 def evaluate_sb3(model, world, episodes: int) -> dict:
     """Deterministic episodes of an SB3 model in a BoatWorld (fixed seed each call)."""
-    from .difficulty import run_episodes
+    from .rollout import run_episodes
     from .world import DEPTH_BREAK, SUCCESS
 
     world.seed(12345)

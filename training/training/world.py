@@ -108,6 +108,8 @@ class BoatWorld:
         self.noise_age = np.zeros((n, steps))
         self.rngs = [np.random.default_rng(None if seed is None else seed + i) for i in range(n)]
         self.episodes = np.zeros(n, dtype=np.int64)
+        self.last_u = np.zeros(n)  # velocities at the end of the last step, before any reset
+        self.last_r = np.zeros(n)
         self.obs: np.ndarray | None = None  # set by the first reset()
 
     # ------------------------------------------------------------ seeding
@@ -266,6 +268,7 @@ class BoatWorld:
         reward = np.where(fail, rw.failure, reward)
 
         self.prev_action = action
+        self.last_u, self.last_r = s.u.copy(), s.r.copy()  # survive the auto-reset below
         frame = self._frame(xy, (s.u - u0) / cfg.dt_s, (s.r - r0) / cfg.dt_s)
         obs = self.frames.push(frame)
         done = terminated | truncated

@@ -1,0 +1,82 @@
+import numpy as np
+import pytest
+
+from companion.policy import OnnxPolicy, PolicyError
+from training.evaluate import evaluate
+from training.export import export_onnx, max_abs_difference
+from training.rollout import metrics, run_episodes
+from training.world import DEPTH_BREAK, SUCCESS, TIMEOUT, BoatWorld
+
+REQUIRED = {"success_rate", "efficiency_score", "depth_break_rate", "velocity_smoothness", "heading_smoothness", "mean_episode_length", "episodes"}
+
+
+def test_metric_definitions_on_hand_made_episodes():
+    ep = {
+        "outcome": np.array([SUCCESS, DEPTH_BREAK, TIMEOUT, SUCCESS]),
+        "length": np.array([100, 50, 400, 110]),
+        "sum_du": np.array([10.0, 5.0, 0.0, 18.0]),
+        "sum_dr": np.array([1.0, 1.0, 1.0, 3.0]),
+    }
+    m = metrics(ep)
+    assert m["success_rate"] == 0.5 and m["depth_break_rate"] == 0.25
+    assert m["mean_episode_length"] == 165.0
+    assert m["efficiency_score"] == pytest.approx(50.0 / 165.0)
+    assert m["velocity_smoothness"] == pytest.approx(33.0 / 660.0)
+    assert m["heading_smoothness"] == pytest.approx(6.0 / 660.0)
+    # The paper's own numbers: 76.26 % over ~102 steps -> ~0.745.
+    paper = metrics({"outcome": np.array([SUCCESS] * 7626 + [TIMEOUT] * 2374), "length": np.full(10000, 102), "sum_du": np.zeros(10000), "sum_dr": np.zeros(10000)})
+    assert paper["efficiency_score"] == pytest.approx(0.7476, abs=1e-4)
+
+
+def test_rollout_smoothness_matches_a_step_by_step_count(strip_maps):
+    cfg = {"variant": "no_gp", "max_steps": 30}
+    pulse = lambda w: np.tile([[1.0, 0.5]] if w.steps[0] % 4 < 2 else [[0.0, -0.5]], (w.n, 1))  # noqa: E731
+    ep = run_episodes(BoatWorld(1, cfg, seed=3, maps=strip_maps), pulse, 1)
+    w = BoatWorld(1, cfg, seed=3, maps=strip_maps)
+    w.reset()
+    du = dr = 0.0
+    for _ in range(ep["length"][0]):
+        u0, r0 = w.state.u[0], w.state.r[0]
+        w.step(pulse(w), auto_reset=False)
+        du += abs(w.state.u[0] - u0) / w.cfg.dt_s
+        dr += abs(w.state.r[0] - r0) / w.cfg.dt_s
+    assert ep["sum_du"][0] == pytest.approx(du) and du > 0
+    assert ep["sum_dr"][0] == pytest.approx(dr) and dr > 0
+
+
+@pytest.fixture(scope="module")
+def tiny_model(tmp_path_factory, lake_dir):
+    from stable_baselines3 import SAC
+
+    from training.envs import make_vec_env
+
+    d = tmp_path_factory.mktemp("model")
+    env = make_vec_env(4, {"variant": "gp", "maps_dir": str(lake_dir)}, seed=0)
+    model = SAC("MlpPolicy", env, policy_kwargs={"net_arch": [32, 32]}, learning_starts=50, batch_size=32, buffer_size=2000, device="cpu", seed=0)
+    model.learn(200)
+    path = d / "model.zip"
+    model.save(path)
+    return path
+
+
+def test_onnx_export_matches_the_sb3_actor_and_carries_its_settings(tiny_model, tmp_path, lake_dir):
+    out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "maps_dir": str(lake_dir)})
+    assert max_abs_difference(tiny_model, out, n=1000) <= 1e-5
+    pol = OnnxPolicy(out)
+    assert pol.variant == "gp" and pol.obs_size == 60 and pol.world_config["variant"] == "gp"
+    a = pol(np.zeros((5, 60), dtype=np.float32))
+    assert a.shape == (5, 2) and (np.abs(a) <= 1).all()
+    with pytest.raises(PolicyError, match="size 60"):
+        pol(np.zeros((1, 59)))
+    with pytest.raises(PolicyError, match="not found"):
+        OnnxPolicy(tmp_path / "missing.onnx")
+
+
+def test_evaluate_an_onnx_policy_and_the_baselines(tiny_model, tmp_path, lake_dir):
+    out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 60})
+    for policy in (str(out), "baseline:goal_seeking", "baseline:band_follower"):
+        res, ep = evaluate(policy, str(lake_dir), episodes=24, progress=False)
+        assert REQUIRED <= set(res) and res["episodes"] == 24 == len(ep["outcome"])
+        assert 0 <= res["success_rate"] <= 1 and 0 <= res["straight_line_unsafe_fraction"] <= 1
+        assert res["mean_start_target_distance_m"] >= 15.0
+    assert res["variant"] == "gp"

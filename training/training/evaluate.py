@@ -1,0 +1,91 @@
+"""Evaluate the deployable artifact: an ONNX policy (or a built-in baseline) in the simulator.
+
+    python -m training evaluate --policy models/default.onnx --maps data/maps/test --episodes 1000 --json OUT
+    python -m training evaluate --policy baseline:band_follower --maps data/maps/test --episodes 1000 --json OUT
+
+The world is configured from the settings stored in the ONNX file (variant,
+randomization, dynamics), with the maps taken from ``--maps``. Writes the
+metrics of ``training.rollout`` plus how hard the episodes were, and a CSV of
+every episode (map, start, target, outcome, length) beside the JSON.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from .difficulty import goal_seeking_action, straight_line_unsafe
+from .mapset import MapSet
+from .rollout import metrics, run_episodes
+from .world import OUTCOME_NAMES, BoatWorld
+
+BASELINES = ("baseline:goal_seeking", "baseline:band_follower")
+
+
+def _policy_and_config(policy: str, config_overrides: dict | None):
+    if policy in BASELINES:
+        from .baselines import BandFollower
+
+        if policy == "baseline:goal_seeking":
+            return (lambda w: goal_seeking_action(w)), {"variant": "no_gp"}
+        holder = {}
+
+        def band(w):
+            if "f" not in holder:
+                holder["f"] = BandFollower(w.obs_cfg)
+            return holder["f"](w.obs)
+
+        return band, {"variant": "gp"}
+    from companion.policy import OnnxPolicy
+
+    onnx = OnnxPolicy(policy)
+    cfg = dict(onnx.world_config or {})
+    return (lambda w: onnx(w.obs)), cfg
+
+
+def evaluate(policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, config_overrides: dict | None = None, progress: bool = True) -> tuple[dict, dict]:
+    fn, cfg = _policy_and_config(policy, config_overrides)
+    cfg.update({"maps_dir": str(maps_dir), "max_maps": None})
+    cfg.update(config_overrides or {})
+    maps = MapSet.from_dir(maps_dir, progress=progress)
+    world = BoatWorld(min(100, episodes), cfg, seed=seed, maps=maps)
+    ep = run_episodes(world, fn, episodes, progress=progress)
+    res = metrics(ep)
+    dist = np.hypot(*(ep["target_xy"] - ep["start_xy"]).T)
+    res.update(
+        {
+            "policy": str(policy),
+            "variant": world.cfg.variant,
+            "maps_dir": str(maps_dir),
+            "maps": maps.n_maps,
+            "seed": seed,
+            "mean_start_target_distance_m": float(dist.mean()),
+            "straight_line_unsafe_fraction": float(straight_line_unsafe(maps, ep["map_index"], ep["start_xy"], ep["target_xy"]).mean()),
+            "randomization": _plain(world.cfg.randomization),
+        }
+    )
+    return res, ep
+
+
+def write_episodes_csv(path: Path, ep: dict, maps: list[str] | None = None) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["map_index", "start_x", "start_y", "target_x", "target_y", "outcome", "length"])
+        for i in range(len(ep["outcome"])):
+            w.writerow(
+                [
+                    int(ep["map_index"][i]),
+                    *np.round(ep["start_xy"][i], 3),
+                    *np.round(ep["target_xy"][i], 3),
+                    OUTCOME_NAMES[int(ep["outcome"][i])],
+                    int(ep["length"][i]),
+                ]
+            )
+
+
+def _plain(dc) -> dict:
+    import dataclasses
+
+    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(dc).items()}

@@ -1,0 +1,89 @@
+"""Export a trained SB3 SAC actor to ONNX (the artifact that deploys).
+
+The observation the ONNX takes is exactly ``companion.observation``'s
+vector: its scaling is fixed inside the builder (no running statistics), so
+there is no separate normalization to carry; the output is the squashed,
+deterministic action in [-1, 1]^2. torch 2.15's default (dynamo) exporter
+fails on SB3's actor, so the TorchScript exporter is used
+(``dynamo=False``, opset 17).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+
+def load_world_config(model_path: Path) -> dict | None:
+    """The world config saved beside a model by ``train`` (run directory)."""
+    import yaml
+
+    for d in (model_path.parent, model_path.parent.parent):
+        p = d / "world_config.yaml"
+        if p.exists():
+            return yaml.safe_load(p.read_text())
+    return None
+
+
+def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict | None = None) -> Path:
+    import onnx
+    import torch
+    from stable_baselines3 import SAC
+
+    model_path, out_path = Path(model_path), Path(out_path)
+    if not model_path.is_file():
+        raise FileNotFoundError(f"{model_path}: no such model")
+    model = SAC.load(model_path, device="cpu")
+    obs_size = int(model.observation_space.shape[0])
+    world_config = world_config or load_world_config(model_path) or {}
+
+    class Actor(torch.nn.Module):
+        def __init__(self, actor):
+            super().__init__()
+            self.actor = actor
+
+        def forward(self, obs):
+            return self.actor(obs, deterministic=True)
+
+    actor = Actor(model.policy.actor).eval()
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    dummy = torch.zeros(1, obs_size, dtype=torch.float32)
+    torch.onnx.export(
+        actor,
+        (dummy,),
+        str(out_path),
+        input_names=["obs"],
+        output_names=["action"],
+        dynamic_axes={"obs": {0: "batch"}, "action": {0: "batch"}},
+        opset_version=17,
+        dynamo=False,
+    )
+    m = onnx.load(str(out_path))
+    meta = {
+        "asv.variant": str(world_config.get("variant", "unknown")),
+        "asv.obs_size": str(obs_size),
+        "asv.world_config": json.dumps(world_config),
+        "asv.source_model": model_path.name,
+    }
+    for k, v in meta.items():
+        entry = m.metadata_props.add()
+        entry.key, entry.value = k, v
+    onnx.save(m, str(out_path))
+    return out_path
+
+
+def max_abs_difference(model_path: str | Path, onnx_path: str | Path, n: int = 1000, seed: int = 0) -> float:
+    """Largest |ONNX - SB3 actor (deterministic)| over ``n`` random observations."""
+    import torch
+    from stable_baselines3 import SAC
+
+    from companion.policy import OnnxPolicy
+
+    model = SAC.load(model_path, device="cpu")
+    obs = np.random.default_rng(seed).normal(0, 1, (n, model.observation_space.shape[0])).astype(np.float32)
+    with torch.no_grad():
+        ref = model.policy.actor(torch.as_tensor(obs), deterministic=True).numpy()
+    got = OnnxPolicy(onnx_path)(obs)
+    return float(np.abs(got - ref).max())

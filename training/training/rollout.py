@@ -1,0 +1,83 @@
+"""Run a fixed number of episodes in a BoatWorld and compute the paper's metrics.
+
+Metrics (paper Sec. IV; Karwowski & Szynkiewicz 2023 for smoothness):
+
+- success rate: episodes that reach the target;
+- depth-break rate: episodes ended by depth > L_d or the shore;
+- efficiency score: success rate in percent / mean episode length in steps
+  (the paper's 76.26 % over ~102 steps gives 0.745);
+- velocity smoothness: mean over steps of |Delta u| / Delta t (surge speed, m/s^2);
+- heading smoothness: mean over steps of |Delta omega| / Delta t (yaw rate, rad/s^2).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .world import DEPTH_BREAK, SUCCESS, BoatWorld
+
+
+def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False) -> dict:
+    """Run ``episodes`` episodes spread over the world's boats with ``policy(world)``.
+
+    Every started episode is finished and recorded (no bias toward short
+    ones). Returns per-episode arrays: outcome, length, map_index, start_xy,
+    target_xy, and the per-episode sums of |du|/dt and |dr|/dt."""
+    from tqdm import tqdm
+
+    n = world.n
+    world.reset()
+    dt = world.cfg.dt_s
+    rec = {k: [] for k in ("outcome", "length", "map_index", "start_xy", "target_xy", "sum_du", "sum_dr")}
+    cur = {"map_index": world.map_index.copy(), "start_xy": world.start_xy.copy(), "target_xy": world.target_xy.copy()}
+    sum_du = np.zeros(n)
+    sum_dr = np.zeros(n)
+    started = min(n, episodes)
+    active = np.arange(n) < episodes
+    bar = tqdm(total=episodes, desc="episodes", disable=not progress, unit="ep")
+    finished = 0
+    while finished < episodes:
+        u0, r0 = world.state.u.copy(), world.state.r.copy()
+        r = world.step(policy(world), auto_reset=True)
+        done = r.terminated | r.truncated
+        # The state of a boat that just reset is its new episode's: take the
+        # last step's change from the terminal velocities kept in the world.
+        u1 = np.where(done, world.last_u, world.state.u)
+        r1 = np.where(done, world.last_r, world.state.r)
+        sum_du += np.abs(u1 - u0) / dt
+        sum_dr += np.abs(r1 - r0) / dt
+        for i in np.flatnonzero(done & active):
+            rec["outcome"].append(int(r.outcome[i]))
+            rec["length"].append(int(r.episode_length[i]))
+            rec["sum_du"].append(sum_du[i])
+            rec["sum_dr"].append(sum_dr[i])
+            for key in cur:
+                rec[key].append(cur[key][i].copy())
+            finished += 1
+            bar.update(1)
+            if started < episodes:
+                started += 1
+            else:
+                active[i] = False
+        sum_du[done] = 0.0
+        sum_dr[done] = 0.0
+        for key, arr in (("map_index", world.map_index), ("start_xy", world.start_xy), ("target_xy", world.target_xy)):
+            cur[key][done] = arr[done]
+    bar.close()
+    return {k: np.asarray(v) for k, v in rec.items()}
+
+
+def metrics(ep: dict) -> dict:
+    outcome, length = ep["outcome"], ep["length"]
+    success = outcome == SUCCESS
+    steps = max(int(length.sum()), 1)
+    mean_len = float(length.mean())
+    return {
+        "episodes": int(len(outcome)),
+        "success_rate": float(success.mean()),
+        "depth_break_rate": float((outcome == DEPTH_BREAK).mean()),
+        "efficiency_score": float(100.0 * success.mean() / mean_len) if mean_len > 0 else 0.0,
+        "mean_episode_length": mean_len,
+        "velocity_smoothness": float(ep["sum_du"].sum() / steps),
+        "heading_smoothness": float(ep["sum_dr"].sum() / steps),
+    }
