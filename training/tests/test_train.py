@@ -20,6 +20,8 @@ def write_config(tmp_path, lake_dir, total=600):
         "eval_every_steps": 300,
         "eval_episodes": 8,
         "checkpoint_every_steps": 300,
+        "test_maps_dir": str(lake_dir),
+        "test_episodes": 10,
         "runs_dir": str(tmp_path / "runs"),
     }
     path = tmp_path / "smoke.yaml"
@@ -32,7 +34,7 @@ def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir
     assert cli(["train", "--config", str(path)]) == 0
     (run,) = (tmp_path / "runs").iterdir()
     assert run.name.startswith("gp__smoke__0__")
-    for name in ("final_model.zip", "best_model.zip", "config.yaml", "world_config.yaml", "command.txt", "progress.csv"):
+    for name in ("final_model.zip", "best_model.zip", "config.yaml", "world_config.yaml", "command.txt", "progress.csv", "policy.onnx", "eval_test.json"):
         assert (run / name).exists(), name
     assert list(run.glob("events.out.tfevents.*"))
     with open(run / "eval.csv") as f:
@@ -47,6 +49,11 @@ def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir
     assert steps == [300, 600, 900]
     assert (run / "checkpoints" / "last_step.txt").read_text().strip() == "900"
     assert len((run / "command.txt").read_text().splitlines()) == 2
+    # The report turns the run into the tables and a curve.
+    out = tmp_path / "results"
+    assert cli(["report", "--runs", str(tmp_path / "runs"), "--out", str(out)]) == 0
+    md = (out / "tables.md").read_text()
+    assert "| Ours (gp) | 1 |" in md and (out / "learning_curves.png").stat().st_size > 5000
 
 
 def test_bad_train_config_fails_before_training(tmp_path):

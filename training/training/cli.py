@@ -114,6 +114,22 @@ def cmd_export(a) -> int:
     return 0 if diff <= 1e-5 else 1
 
 
+def cmd_finalize(a) -> int:
+    from .report import finalize
+
+    res = finalize(a.run, maps_dir=a.maps, episodes=a.episodes, seed=a.seed)
+    _write_json(None, res)
+    return 0
+
+
+def cmd_report(a) -> int:
+    from .report import write_report
+
+    path = write_report(a.runs, a.out)
+    print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m training", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -183,6 +199,18 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--model", required=True)
     x.add_argument("--out", required=True)
     x.set_defaults(func=cmd_export)
+
+    f = sub.add_parser("finalize", help="a run's best model -> policy.onnx, evaluated on unseen maps -> eval_test.json")
+    f.add_argument("run")
+    f.add_argument("--maps", default="data/maps/test")
+    f.add_argument("--episodes", type=int, default=1000)
+    f.add_argument("--seed", type=int, default=0)
+    f.set_defaults(func=cmd_finalize)
+
+    r = sub.add_parser("report", help="runs -> the paper's tables (Markdown) and learning curves (PNG)")
+    r.add_argument("--runs", default="runs/train")
+    r.add_argument("--out", default="training/results")
+    r.set_defaults(func=cmd_report)
 
     s = sub.add_parser("demo", help="a few boats on an unseen lake; PNG of their trajectories")
     s.add_argument("--maps", default="data/maps/test")

@@ -60,6 +60,10 @@ class TrainConfig:
     eval_every_steps: int = 50_000
     eval_episodes: int = 200
     checkpoint_every_steps: int = 250_000
+    test_maps_dir: str = "data/maps/test"
+    """After training: the best model is exported to ONNX and evaluated here."""
+    test_episodes: int = 1000
+    """Episodes of that final evaluation (0: skip it)."""
     runs_dir: str = "runs/train"
     torch_threads: int = 2
 
@@ -238,6 +242,11 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     model.save(run_dir / "final_model.zip")
     save_checkpoint(model, run_dir)
     env.close()
+    if cfg.test_episodes > 0:
+        from .report import finalize
+
+        res = finalize(run_dir, maps_dir=cfg.test_maps_dir, episodes=cfg.test_episodes, seed=0)
+        print(f"unseen maps: success {res['success_rate']:.3f}, depth breaks {res['depth_break_rate']:.3f} -> {run_dir / 'eval_test.json'}")
     return run_dir
 
 

@@ -23,3 +23,5 @@ eval_maps_dir: data/maps/val
 eval_every_steps: 50000
 eval_episodes: 200
 checkpoint_every_steps: 250000
+test_maps_dir: data/maps/test
+test_episodes: 1000

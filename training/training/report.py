@@ -1,0 +1,146 @@
+"""Turn training runs into the paper's tables and learning curves.
+
+    python -m training finalize runs/train/<run>     # best model -> policy.onnx, 1000 test episodes -> eval_test.json
+    python -m training report --runs runs/train --out training/results
+
+``report`` reads every run directory (``config.yaml``, ``eval.csv`` and, when
+finalized, ``eval_test.json``) and writes ``tables.md`` (mean ± std over
+seeds, unseen maps and ablation) and ``learning_curves.png`` (held-out
+success rate over training steps, mean and range over seeds).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+TABLE_ROWS = [("privileged", "Privileged"), ("no_gp", "w/o GP"), ("saclag", "Safe-RL (SAC-Lag)"), ("lstm", "LSTM-based"), ("gp", "Ours (gp)")]
+ABLATION_ROWS = [
+    ("no_gp", "no GP"),
+    ("gp_plain", "GP"),
+    ("gp_extrap", "GP + extrapolation"),
+    ("gp_extrap_variance", "GP + extrapolation + variance"),
+    ("gp", "GP + extrapolation + proxy (ours)"),
+]
+METRICS = [("success_rate", "SR (%) ↑", 100.0), ("efficiency_score", "ES ↑", 1.0), ("depth_break_rate", "DB (%) ↓", 100.0), ("velocity_smoothness", "VS ↓", 1.0), ("heading_smoothness", "HS ↓", 1.0)]
+
+
+def finalize(run_dir: str | Path, maps_dir: str = "data/maps/test", episodes: int = 1000, seed: int = 0) -> dict:
+    """Export the run's best (else final) model and evaluate it on unseen maps."""
+    from .evaluate import evaluate, write_episodes_csv
+    from .export import export_onnx, max_abs_difference
+
+    run = Path(run_dir)
+    model = run / "best_model.zip"
+    if not model.exists():
+        model = run / "final_model.zip"
+    if not model.exists():
+        raise FileNotFoundError(f"{run}: no best_model.zip or final_model.zip")
+    onnx = export_onnx(model, run / "policy.onnx")
+    diff = max_abs_difference(model, onnx)
+    res, ep = evaluate(str(onnx), maps_dir, episodes=episodes, seed=seed)
+    res["onnx_max_abs_difference"] = diff
+    res["model"] = model.name
+    (run / "eval_test.json").write_text(json.dumps(res, indent=2) + "\n")
+    write_episodes_csv(run / "eval_test.episodes.csv", ep)
+    return res
+
+
+def load_runs(runs_dir: str | Path) -> list[dict]:
+    runs = []
+    for cfg_path in sorted(Path(runs_dir).glob("*/config.yaml")):
+        run = cfg_path.parent
+        cfg = yaml.safe_load(cfg_path.read_text())
+        row = {"dir": run, "variant": (cfg.get("world") or {}).get("variant", "gp"), "algo": cfg.get("algo", "sac"), "seed": cfg.get("seed", 0), "name": cfg.get("name", "")}
+        row["key"] = "saclag" if row["algo"] == "saclag" else row["variant"]
+        curve = run / "eval.csv"
+        if curve.exists():
+            with open(curve) as f:
+                row["curve"] = [(int(r["timesteps"]), float(r["success_rate"]), float(r.get("wall_s", "nan"))) for r in csv.DictReader(f)]
+        test = run / "eval_test.json"
+        if test.exists():
+            row["test"] = json.loads(test.read_text())
+        runs.append(row)
+    return runs
+
+
+def _cell(values: list[float], scale: float) -> str:
+    if not values:
+        return "—"
+    v = np.asarray(values) * scale
+    if len(v) == 1:
+        return f"{v[0]:.2f} (1 seed)" if scale == 100 else f"{v[0]:.3f} (1 seed)"
+    fmt = "{:.2f} ± {:.2f}" if scale == 100 else "{:.3f} ± {:.3f}"
+    return fmt.format(v.mean(), v.std(ddof=1))
+
+
+def tables_markdown(runs: list[dict]) -> str:
+    by = defaultdict(list)
+    for r in runs:
+        if "test" in r:
+            by[r["key"]].append(r["test"])
+    out = []
+    for title, rows in (("Unseen maps (paper Table I)", TABLE_ROWS), ("Ablation (paper Table II)", ABLATION_ROWS)):
+        out.append(f"### {title}\n")
+        out.append("| Method | seeds | " + " | ".join(m[1] for m in METRICS) + " |")
+        out.append("|---|---|" + "---|" * len(METRICS))
+        for key, label in rows:
+            tests = by.get(key, [])
+            cells = [_cell([t[m] for t in tests], scale) for m, _, scale in METRICS]
+            out.append(f"| {label} | {len(tests)} | " + " | ".join(cells) + " |")
+        if by:
+            ep = sorted({t["episodes"] for ts in by.values() for t in ts})
+            out.append(f"\nEpisodes per seed: {', '.join(map(str, ep))}; mean ± sample std over seeds.\n")
+    return "\n".join(out) + "\n"
+
+
+def plot_curves(runs: list[dict], path: str | Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    by = defaultdict(list)
+    for r in runs:
+        if r.get("curve"):
+            by[r["key"]].append(np.array(r["curve"]))
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
+    for key, curves in sorted(by.items()):
+        n = min(len(c) for c in curves)
+        steps = curves[0][:n, 0]
+        sr = np.stack([c[:n, 1] for c in curves])
+        ax.plot(steps, sr.mean(0) * 100, label=f"{key} ({len(curves)} seed{'s' if len(curves) > 1 else ''})")
+        if len(curves) > 1:
+            ax.fill_between(steps, sr.min(0) * 100, sr.max(0) * 100, alpha=0.2)
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("success rate on held-out maps (%)")
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def write_report(runs_dir: str | Path, out_dir: str | Path) -> Path:
+    runs = load_runs(runs_dir)
+    if not runs:
+        raise FileNotFoundError(f"no training runs (*/config.yaml) under {runs_dir}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    md = ["# Results\n", f"From `python -m training report --runs {runs_dir} --out {out_dir}`.\n", tables_markdown(runs)]
+    md.append("### Runs\n\n| run | variant | held-out success (last eval) | steps | wall (min) |\n|---|---|---|---|---|")
+    for r in runs:
+        c = r.get("curve") or []
+        last = c[-1] if c else None
+        md.append(f"| `{r['dir'].name}` | {r['key']} | {last[1] * 100:.1f} % | {last[0]:,} | {last[2] / 60:.0f} |" if last else f"| `{r['dir'].name}` | {r['key']} | — | — | — |")
+    plot_curves(runs, out / "learning_curves.png")
+    md.append("\n![learning curves](learning_curves.png)\n")
+    path = out / "tables.md"
+    path.write_text("\n".join(md) + "\n")
+    return path
