@@ -27,15 +27,27 @@ def load_world_config(model_path: Path) -> dict | None:
     return None
 
 
+def load_model(model_path: str | Path):
+    """An SB3 SAC or SACLag model (the actor is the same kind either way)."""
+    import zipfile
+
+    from stable_baselines3 import SAC
+
+    from .saclag import SACLag
+
+    with zipfile.ZipFile(model_path) as z:
+        data = z.read("data").decode()
+    return (SACLag if '"cost_limit"' in data else SAC).load(model_path, device="cpu")
+
+
 def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict | None = None) -> Path:
     import onnx
     import torch
-    from stable_baselines3 import SAC
 
     model_path, out_path = Path(model_path), Path(out_path)
     if not model_path.is_file():
         raise FileNotFoundError(f"{model_path}: no such model")
-    model = SAC.load(model_path, device="cpu")
+    model = load_model(model_path)
     obs_size = int(model.observation_space.shape[0])
     world_config = world_config or load_world_config(model_path) or {}
 
@@ -77,11 +89,10 @@ def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict
 def max_abs_difference(model_path: str | Path, onnx_path: str | Path, n: int = 1000, seed: int = 0) -> float:
     """Largest |ONNX - SB3 actor (deterministic)| over ``n`` random observations."""
     import torch
-    from stable_baselines3 import SAC
 
     from companion.policy import OnnxPolicy
 
-    model = SAC.load(model_path, device="cpu")
+    model = load_model(model_path)
     obs = np.random.default_rng(seed).normal(0, 1, (n, model.observation_space.shape[0])).astype(np.float32)
     with torch.no_grad():
         ref = model.policy.actor(torch.as_tensor(obs), deterministic=True).numpy()

@@ -46,16 +46,31 @@ class SACSettings:
 
 
 @dataclass
+class SACLagSettings:
+    """SAC-Lagrangian's constraint (cost = r_depth per step, in [0, 1])."""
+
+    cost_limit: float = 10.0
+    """Allowed mean episode cost J_c."""
+    lagrangian_lr: float = 0.01
+    lagrangian_init: float = 0.0
+    cost_window: int = 100
+    """Episodes in the moving mean J_c."""
+
+
+@dataclass
 class TrainConfig:
     name: str = "default"
     """Experiment name (part of the run directory)."""
     seed: int = 0
+    algo: str = "sac"
+    """"sac" or "saclag" (the safe-RL baseline; set world.reward.depth_weight: 0)."""
     total_timesteps: int = 2_000_000
     """Environment transitions (all boats together)."""
     n_envs: int = 16
     world: dict[str, Any] = field(default_factory=dict)
     """Overrides of training.config.WorldConfig (variant, randomization, ...)."""
     sac: SACSettings = field(default_factory=SACSettings)
+    saclag: SACLagSettings = field(default_factory=SACLagSettings)
     eval_maps_dir: str = "data/maps/val"
     eval_every_steps: int = 50_000
     eval_episodes: int = 200
@@ -85,11 +100,16 @@ class TrainConfig:
         if unknown:
             raise ValueError(f"{where}: unknown keys {sorted(unknown)}; expected some of {sorted(names)}")
         raw = dict(raw)
-        sac = raw.pop("sac", {}) or {}
-        sac_names = {f.name for f in dataclasses.fields(SACSettings)}
-        if set(sac) - sac_names:
-            raise ValueError(f"{where}: sac: unknown keys {sorted(set(sac) - sac_names)}")
-        cfg = cls(sac=SACSettings(**sac), **raw)
+        parts = {}
+        for key, klass in (("sac", SACSettings), ("saclag", SACLagSettings)):
+            part = raw.pop(key, {}) or {}
+            part_names = {f.name for f in dataclasses.fields(klass)}
+            if set(part) - part_names:
+                raise ValueError(f"{where}: {key}: unknown keys {sorted(set(part) - part_names)}")
+            parts[key] = klass(**part)
+        cfg = cls(**parts, **raw)
+        if cfg.algo not in ("sac", "saclag"):
+            raise ValueError(f"{where}: algo must be 'sac' or 'saclag', got {cfg.algo!r}")
         WorldConfig.from_any(cfg.world)  # validate now, not an hour into the run
         return cfg
 
@@ -98,7 +118,8 @@ class TrainConfig:
 
 
 def run_name(cfg: TrainConfig) -> str:
-    return f"{cfg.variant}__{cfg.name}__{cfg.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
+    label = cfg.variant if cfg.algo == "sac" else f"{cfg.algo}-{cfg.variant}"
+    return f"{label}__{cfg.name}__{cfg.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
 
 
 def evaluate_sb3(model, world, episodes: int) -> dict:
@@ -190,6 +211,8 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     import torch
     from stable_baselines3 import SAC
     from stable_baselines3.common.logger import configure
+
+    from .saclag import SACLag
     from stable_baselines3.common.vec_env import VecMonitor
 
     from .envs import make_vec_env
@@ -206,7 +229,9 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
         f.write(shlex.join(argv if argv is not None else sys.argv) + "\n")
 
     train_maps = MapSet.from_dir(world_cfg.maps_dir, world_cfg.task, limit=world_cfg.max_maps, progress=True)
-    env = VecMonitor(make_vec_env(cfg.n_envs, world_cfg, seed=cfg.seed, maps=train_maps))
+    env = VecMonitor(make_vec_env(cfg.n_envs, world_cfg, seed=cfg.seed, maps=train_maps, emit_cost=cfg.algo == "saclag"))
+    algo = SACLag if cfg.algo == "saclag" else SAC
+    extra = dataclasses.asdict(cfg.saclag) if cfg.algo == "saclag" else {}
     eval_maps = MapSet.from_dir(cfg.eval_maps_dir, world_cfg.task, progress=True)
     eval_world = BoatWorld(min(100, cfg.eval_episodes), world_cfg, seed=0, maps=eval_maps)
     logger = configure(str(run_dir), ["csv", "tensorboard"])
@@ -214,11 +239,11 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     if resume:
         if not ckpt.exists():
             raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from ({ckpt})")
-        model = SAC.load(ckpt, env=env, device="cpu")
+        model = algo.load(ckpt, env=env, device="cpu")
         model.load_replay_buffer(run_dir / "checkpoints" / "last_replay_buffer.pkl")
     else:
         s = cfg.sac
-        model = SAC(
+        model = algo(
             "MlpPolicy",
             env,
             learning_rate=s.learning_rate,
@@ -234,6 +259,7 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
             seed=cfg.seed,
             device="cpu",
             verbose=0,
+            **extra,
         )
     model.set_logger(logger)
     remaining = cfg.total_timesteps - model.num_timesteps

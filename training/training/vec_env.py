@@ -19,8 +19,9 @@ from .world import BoatWorld
 
 
 class BoatVecEnv(VecEnv):
-    def __init__(self, n_envs: int, config=None, seed: int | None = 0, maps: MapSet | None = None):
+    def __init__(self, n_envs: int, config=None, seed: int | None = 0, maps: MapSet | None = None, emit_cost: bool = False):
         self.world = BoatWorld(n_envs, config, seed=seed, maps=maps)
+        self.emit_cost = emit_cost  # every info gets "cost" (r_depth), for SAC-Lagrangian
         self.render_mode = None
         self._actions: np.ndarray | None = None
         super().__init__(n_envs, observation_space(self.world.obs_size), ACTION_SPACE)
@@ -52,6 +53,9 @@ class BoatVecEnv(VecEnv):
             info["terminal_observation"] = r.terminal_obs[i]
             info["TimeLimit.truncated"] = bool(r.truncated[i] and not r.terminated[i])
             infos[i] = info
+        if self.emit_cost:
+            for i, c in enumerate(r.cost.tolist()):
+                infos[i]["cost"] = c
         return r.obs.copy(), r.reward, done, infos
 
     def close(self) -> None:

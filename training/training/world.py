@@ -50,6 +50,7 @@ class StepResult:
     outcome: np.ndarray  # (N,) int, RUNNING unless done
     terminal_obs: np.ndarray | None  # (N, obs_size): last real observation where done
     episode_length: np.ndarray  # (N,) steps of the episode that just ended (0 otherwise)
+    cost: np.ndarray  # (N,) r_depth of this step, the safe-RL cost (also inside the reward unless its weight is 0)
 
 
 def make_belief(cfg: WorldConfig, shape: tuple[int, int], n: int) -> GPBelief:
@@ -249,11 +250,8 @@ class BoatWorld:
         geo = ms.geodesic_at(self.map_index, self.goal_index, xy)
         delta_d = geo - self.geodesic
         self.geodesic = geo
-        shaped = (
-            -rw.progress_weight * delta_d
-            - rw.backward_weight * np.abs(np.minimum(action[:, 0], 0.0))
-            - rw.depth_weight * r_depth(self.depth_reading, cfg.task.depth_limit_m)
-        )
+        cost = r_depth(self.depth_reading, cfg.task.depth_limit_m)
+        shaped = -rw.progress_weight * delta_d - rw.backward_weight * np.abs(np.minimum(action[:, 0], 0.0)) - rw.depth_weight * cost
         reached = np.hypot(*(xy - self.target_xy).T) <= cfg.goal_radius_m
         outcome = np.full(n, RUNNING)
         outcome[reached] = SUCCESS
@@ -279,4 +277,4 @@ class BoatWorld:
             if auto_reset:
                 obs = self.reset(done)
         self.obs = obs
-        return StepResult(obs, reward.astype(np.float32), terminated, truncated, outcome, terminal_obs, episode_length)
+        return StepResult(obs, reward.astype(np.float32), terminated, truncated, outcome, terminal_obs, episode_length, cost)
