@@ -130,6 +130,14 @@ def cmd_report(a) -> int:
     return 0
 
 
+def cmd_train_lstm(a) -> int:
+    from .lstm import train_lstm
+
+    res = train_lstm(a.maps, a.out, boats=a.boats, steps=a.steps, epochs=a.epochs, hidden=a.hidden, seed=a.seed)
+    _write_json(None, res)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m training", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -199,6 +207,16 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--model", required=True)
     x.add_argument("--out", required=True)
     x.set_defaults(func=cmd_export)
+
+    lt = sub.add_parser("train-lstm", help="the LSTM baseline's gradient estimator (frozen, numpy runtime)")
+    lt.add_argument("--maps", default="data/maps/train")
+    lt.add_argument("--out", default="models/gradient_lstm.npz")
+    lt.add_argument("--boats", type=int, default=64)
+    lt.add_argument("--steps", type=int, default=1000, help="logged steps per boat (64 x 1000 ~ the paper's 65 k)")
+    lt.add_argument("--epochs", type=int, default=40)
+    lt.add_argument("--hidden", type=int, default=64)
+    lt.add_argument("--seed", type=int, default=0)
+    lt.set_defaults(func=cmd_train_lstm)
 
     f = sub.add_parser("finalize", help="a run's best model -> policy.onnx, evaluated on unseen maps -> eval_test.json")
     f.add_argument("run")

@@ -93,6 +93,8 @@ class WorldConfig:
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
     boat: BoatParams = field(default_factory=BoatParams)
     mixer: MixerConfig = field(default_factory=MixerConfig)
+    gradient_model: str = "models/gradient_lstm.npz"
+    """The frozen LSTM gradient estimator, for the ``lstm`` variant only."""
     fast_belief: bool = True
     """Use the numba kernels (tested equal to companion.belief) when available."""
 

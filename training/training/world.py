@@ -88,6 +88,13 @@ class BoatWorld:
         cs = cfg.belief.cell_size_m
         self.belief_shape = (int(np.ceil(h_m / cs - 1e-9)), int(np.ceil(w_m / cs - 1e-9)))
         self.belief = make_belief(cfg, self.belief_shape, self.n) if self.uses_belief else None
+        self.grad_model = None
+        if self.obs_cfg.spec.gradients == "external":
+            from companion.gradient_lstm import GradientLSTM
+
+            self.grad_model = GradientLSTM.load(cfg.gradient_model)
+            self.grad_state = self.grad_model.initial_state(self.n)
+            self.grad_prev_depth = np.zeros(self.n)
         self.frames = FrameStack(self.obs_cfg, self.n)
         self.state = BoatState(self.n)
         n = self.n
@@ -175,20 +182,41 @@ class BoatWorld:
             self.belief.reset(mask)
             self.belief.update(xy, np.where(mask, z, np.nan))
         zeros = np.zeros(self.n)
-        frame = self._frame(xy, zeros, zeros)
+        if self.grad_model is not None:
+            for part in self.grad_state:
+                part[idx] = 0.0
+            self.grad_prev_depth[idx] = self.depth_reading[idx]
+        frame = self._frame(xy, zeros, zeros, mask)
         self.obs = self.frames.reset(frame, mask)
         return self.obs
 
     # --------------------------------------------------------------- step
-    def _frame(self, xy: np.ndarray, surge_accel: np.ndarray, yaw_accel: np.ndarray) -> np.ndarray:
+    def true_gradients(self, xy: np.ndarray) -> np.ndarray:
+        """(N, 4) true depth slopes toward the four probes (the privileged signal)."""
+        pts = probe_points(xy, self.state.psi, self.obs_cfg.probe_distance_m)
+        here = self.maps.depth_at(self.map_index, xy)
+        return (self.maps.depth_at(self.map_index, pts) - here[:, None]) / self.obs_cfg.probe_distance_m
+
+    def _lstm_gradients(self, surge_accel: np.ndarray, yaw_accel: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
+        """Step the frozen LSTM; only the boats in ``mask`` (all if None) keep the new state."""
+        from companion.gradient_lstm import lstm_inputs
+
+        oc = self.obs_cfg
+        x = lstm_inputs(surge_accel, yaw_accel, self.prev_action, self.depth_reading, self.grad_prev_depth, oc.surge_accel_scale, oc.yaw_accel_scale, oc.depth_limit_m)
+        grads, (h, c) = self.grad_model.step(x, self.grad_state)
+        keep = slice(None) if mask is None else np.asarray(mask, dtype=bool)
+        self.grad_state[0][keep] = h[keep]
+        self.grad_state[1][keep] = c[keep]
+        self.grad_prev_depth[keep] = self.depth_reading[keep]
+        return grads
+
+    def _frame(self, xy: np.ndarray, surge_accel: np.ndarray, yaw_accel: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
         grads = None
         spec = self.obs_cfg.spec
         if spec.gradients == "true":
-            pts = probe_points(xy, self.state.psi, self.obs_cfg.probe_distance_m)
-            here = self.maps.depth_at(self.map_index, xy)
-            grads = (self.maps.depth_at(self.map_index, pts) - here[:, None]) / self.obs_cfg.probe_distance_m
+            grads = self.true_gradients(xy)
         elif spec.gradients == "external":
-            raise NotImplementedError("the lstm variant's gradient estimator is set by training.lstm")
+            grads = self._lstm_gradients(surge_accel, yaw_accel, mask)
         return build_frame(
             self.obs_cfg,
             xy=xy,
