@@ -1,0 +1,42 @@
+# Offline host build of the firmware core (what `make test` uses):
+# the core library, its GoogleTest unit tests, and the generated MAVLink headers.
+cmake_minimum_required(VERSION 3.16)
+project(asv_firmware C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+get_filename_component(ASV_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
+
+option(ASV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(ASV_PYTHON "python3" CACHE FILEPATH "Python with pymavlink, for mavgen")
+
+add_compile_options(-Wall -Wextra -Wshadow -Wdouble-promotion -Werror=return-type)
+if(ASV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# MAVLink C headers from protocol/asv.xml (build output, never committed).
+set(ASV_MAVLINK_DIR "${CMAKE_CURRENT_BINARY_DIR}/mavlink")
+add_custom_command(
+  OUTPUT "${ASV_MAVLINK_DIR}/asv/mavlink.h"
+  COMMAND "${ASV_PYTHON}" "${ASV_ROOT}/tools/gen_mavlink.py" --lang C --out "${ASV_MAVLINK_DIR}"
+  DEPENDS "${ASV_ROOT}/protocol/asv.xml" "${ASV_ROOT}/tools/gen_mavlink.py"
+  COMMENT "mavgen: protocol/asv.xml -> C headers")
+add_custom_target(asv_mavlink DEPENDS "${ASV_MAVLINK_DIR}/asv/mavlink.h")
+
+file(GLOB ASV_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lib/*/src/*.cpp")
+add_library(asv_core STATIC ${ASV_CORE_SOURCES})
+file(GLOB ASV_CORE_DIRS LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/lib/*/src")
+target_include_directories(asv_core PUBLIC ${ASV_CORE_DIRS} "${ASV_MAVLINK_DIR}" "${ASV_MAVLINK_DIR}/asv")
+add_dependencies(asv_core asv_mavlink)
+
+enable_testing()
+find_package(GTest REQUIRED)
+file(GLOB ASV_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test/test_*.cpp")
+add_executable(asv_unit_tests ${ASV_TEST_SOURCES})
+target_link_libraries(asv_unit_tests PRIVATE asv_core GTest::gtest_main)
+target_compile_definitions(asv_unit_tests PRIVATE ASV_ROOT="${ASV_ROOT}")
+include(GoogleTest)
+gtest_discover_tests(asv_unit_tests)

@@ -1,0 +1,130 @@
+#include "Sbes.h"
+
+namespace asv {
+
+namespace {
+uint32_t le32(const uint8_t* p) { return p[0] | (p[1] << 8) | (p[2] << 16) | (static_cast<uint32_t>(p[3]) << 24); }
+uint16_t le16(const uint8_t* p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
+}  // namespace
+
+bool PingParser::feed(uint8_t c, uint64_t now_us) {
+  if (state_ != State::kB && now_us - last_byte_us_ > kFrameGapUs) state_ = State::kB;  // cut frame: resync
+  last_byte_us_ = now_us;
+  switch (state_) {
+    case State::kB:
+      if (c == 'B') {
+        sum_ = c;
+        state_ = State::kR;
+      }
+      return false;
+    case State::kR:
+      if (c == 'R') {
+        sum_ += c;
+        header_len_ = 0;
+        state_ = State::kHeader;
+      } else {
+        state_ = (c == 'B') ? State::kR : State::kB;
+        sum_ = 'B';
+      }
+      return false;
+    case State::kHeader:
+      header_[header_len_++] = c;
+      sum_ += c;
+      if (header_len_ == 6) {
+        payload_len_ = le16(&header_[0]);
+        message_id_ = le16(&header_[2]);
+        payload_pos_ = 0;
+        if (payload_len_ > kMaxPayload) {
+          oversize_++;
+          state_ = State::kB;
+        } else {
+          state_ = payload_len_ ? State::kPayload : State::kCk1;
+        }
+      }
+      return false;
+    case State::kPayload:
+      payload_[payload_pos_++] = c;
+      sum_ += c;
+      if (payload_pos_ == payload_len_) state_ = State::kCk1;
+      return false;
+    case State::kCk1:
+      ck_low_ = c;
+      state_ = State::kCk2;
+      return false;
+    case State::kCk2:
+      state_ = State::kB;
+      if (static_cast<uint16_t>(ck_low_ | (c << 8)) != sum_) {
+        checksum_errors_++;
+        return false;
+      }
+      return finish(now_us);
+  }
+  return false;
+}
+
+bool PingParser::finish(uint64_t now_us) {
+  if (message_id_ == kDistanceSimple && payload_len_ >= 5) {
+    reading_.depth_m = static_cast<float>(le32(payload_)) * 0.001f;
+    reading_.confidence = payload_[4] > 100 ? 100 : payload_[4];
+  } else if (message_id_ == kDistance && payload_len_ >= 6) {
+    reading_.depth_m = static_cast<float>(le32(payload_)) * 0.001f;
+    const uint16_t conf = le16(payload_ + 4);
+    reading_.confidence = conf > 100 ? 100 : static_cast<uint8_t>(conf);
+  } else {
+    return false;
+  }
+  reading_.time_us = now_us;
+  return true;
+}
+
+size_t PingParser::build_request(uint16_t message_id, uint8_t* out, size_t cap) {
+  constexpr size_t kLen = 8 + 2 + 2;
+  if (cap < kLen) return 0;
+  const uint8_t frame[10] = {'B', 'R', 2, 0, kGeneralRequest & 0xff, kGeneralRequest >> 8, 0, 0, static_cast<uint8_t>(message_id & 0xff),
+                             static_cast<uint8_t>(message_id >> 8)};
+  uint16_t sum = 0;
+  for (size_t i = 0; i < 10; ++i) {
+    out[i] = frame[i];
+    sum += frame[i];
+  }
+  out[10] = static_cast<uint8_t>(sum & 0xff);
+  out[11] = static_cast<uint8_t>(sum >> 8);
+  return kLen;
+}
+
+bool NmeaDepthParser::feed(uint8_t c, uint64_t now_us) {
+  if (!nmea_.feed(c)) return false;
+  float depth;
+  if (nmea_.is("DBT")) {
+    if (!parse_float(nmea_.field(2), &depth)) {  // metres missing: use feet
+      float feet;
+      if (!parse_float(nmea_.field(0), &feet)) return false;
+      depth = feet * 0.3048f;
+    }
+  } else if (nmea_.is("DPT")) {
+    if (!parse_float(nmea_.field(0), &depth)) return false;
+  } else {
+    return false;
+  }
+  if (depth < 0.0f) return false;
+  reading_.depth_m = depth;
+  reading_.confidence = 100;
+  reading_.time_us = now_us;
+  return true;
+}
+
+bool SbesSchedule::request_due(uint64_t now_us) {
+  if (now_us < next_us_) return false;
+  // Keep the phase: the next request is one interval after the one due now.
+  next_us_ = (next_us_ == 0 || now_us - next_us_ > interval_us_) ? now_us + interval_us_ : next_us_ + interval_us_;
+  return true;
+}
+
+bool SbesSchedule::take_fresh(const DepthReading& r, uint64_t now_us) {
+  if (r.time_us == 0 || r.time_us <= last_taken_us_ || r.time_us > now_us) return false;
+  if (now_us - r.time_us > interval_us_) return false;
+  last_taken_us_ = r.time_us;
+  return true;
+}
+
+}  // namespace asv

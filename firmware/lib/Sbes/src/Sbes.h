@@ -1,0 +1,92 @@
+// Single-beam echosounder drivers.
+//
+// Blue Robotics Ping protocol: 'B' 'R', u16 payload length, u16 message id,
+// u8 src, u8 dst, payload, u16 checksum = sum of all preceding bytes
+// (little-endian). distance_simple (1211): u32 mm, u8 confidence %;
+// distance (1212): u32 mm, u16 confidence %, ...
+// NMEA 0183: $--DBT,<ft>,f,<m>,M,<fathoms>,F*hh and $--DPT,<m>,<offset>[,<range>]*hh,
+// any talker, checksum checked.
+//
+// The firmware asks a Ping sounder for one reading per ping interval
+// (general_request for 1211), so readings arrive on the firmware's schedule.
+#pragma once
+#include <stddef.h>
+#include <stdint.h>
+
+#include "Nmea.h"
+
+namespace asv {
+
+struct DepthReading {
+  float depth_m = 0.0f;
+  uint8_t confidence = 0;  // %
+  uint64_t time_us = 0;    // firmware time the reading was received (0: none yet)
+};
+
+class PingParser {
+ public:
+  static constexpr uint16_t kDistanceSimple = 1211;
+  static constexpr uint16_t kDistance = 1212;
+  static constexpr uint16_t kGeneralRequest = 6;
+  static constexpr size_t kMaxPayload = 64;
+  // A frame's bytes arrive back to back; a longer silence means the frame was cut.
+  static constexpr uint32_t kFrameGapUs = 5000;
+
+  // Feed one byte; true when a distance message completed (see reading()).
+  bool feed(uint8_t c, uint64_t now_us);
+  const DepthReading& reading() const { return reading_; }
+  uint32_t checksum_errors() const { return checksum_errors_; }
+  uint32_t oversize() const { return oversize_; }
+
+  // A general_request asking for `message_id`; returns its length (12) or 0 if cap is too small.
+  static size_t build_request(uint16_t message_id, uint8_t* out, size_t cap);
+
+ private:
+  bool finish(uint64_t now_us);
+  enum class State : uint8_t { kB, kR, kHeader, kPayload, kCk1, kCk2 };
+  State state_ = State::kB;
+  uint8_t header_[6] = {};
+  size_t header_len_ = 0;
+  uint8_t payload_[kMaxPayload] = {};
+  uint16_t payload_len_ = 0;
+  uint16_t payload_pos_ = 0;
+  uint16_t message_id_ = 0;
+  uint16_t sum_ = 0;
+  uint8_t ck_low_ = 0;
+  uint64_t last_byte_us_ = 0;
+  DepthReading reading_;
+  uint32_t checksum_errors_ = 0;
+  uint32_t oversize_ = 0;
+};
+
+class NmeaDepthParser {
+ public:
+  bool feed(uint8_t c, uint64_t now_us);
+  const DepthReading& reading() const { return reading_; }
+  const NmeaSentence& sentence() const { return nmea_; }
+
+ private:
+  NmeaSentence nmea_;
+  DepthReading reading_;
+};
+
+// Fixed-interval ping requests and the "never report a stale reading as new" rule.
+class SbesSchedule {
+ public:
+  explicit SbesSchedule(uint32_t ping_interval_us = 100000) : interval_us_(ping_interval_us) {}
+  void set_interval_us(uint32_t us) { interval_us_ = us; }
+  uint32_t interval_us() const { return interval_us_; }
+  // True when a request is due at now_us (and schedules the next one).
+  bool request_due(uint64_t now_us);
+  // Whether `r` is a new reading for a sample taken at now_us: received since
+  // the previous sample that took one, and no older than one ping interval.
+  // Marks it taken, so the same reading is never fresh twice.
+  bool take_fresh(const DepthReading& r, uint64_t now_us);
+
+ private:
+  uint32_t interval_us_;
+  uint64_t next_us_ = 0;
+  uint64_t last_taken_us_ = 0;
+};
+
+}  // namespace asv

@@ -1,0 +1,53 @@
+<?xml version="1.0"?>
+<!-- The boat's MAVLink2 dialect: common.xml plus one sample per control tick
+     (firmware -> companion) and one command per sample (companion -> firmware).
+     C headers and the Python module are generated from this file by
+     pymavlink's mavgen at build time (tools/gen_mavlink.py); never edit output. -->
+<mavlink>
+  <include>common.xml</include>
+  <version>1</version>
+  <dialect>0</dialect>
+  <enums>
+    <enum name="ASV_FAILSAFE" bitmask="true">
+      <description>Why the firmware holds the thrusters at neutral (several may hold at once).</description>
+      <entry value="1" name="ASV_FAILSAFE_NOT_ARMED"><description>Not armed.</description></entry>
+      <entry value="2" name="ASV_FAILSAFE_HEARTBEAT_LOST"><description>No companion heartbeat within the heartbeat timeout.</description></entry>
+      <entry value="4" name="ASV_FAILSAFE_COMMAND_STALE"><description>No fresh ASV_COMMAND within the command timeout.</description></entry>
+      <entry value="8" name="ASV_FAILSAFE_GNSS_LOST"><description>No GNSS fix within the GNSS timeout.</description></entry>
+      <entry value="16" name="ASV_FAILSAFE_SBES_SILENT"><description>No echosounder reading within the SBES timeout.</description></entry>
+      <entry value="32" name="ASV_FAILSAFE_LOOP_STALL"><description>The control loop missed its deadline repeatedly.</description></entry>
+    </enum>
+  </enums>
+  <messages>
+    <message id="43000" name="ASV_SAMPLE">
+      <description>One sample per control tick: the echosounder reading, the GNSS fix and the thrust applied, stamped with firmware time. The companion runs the belief and the policy once per sample and answers with ASV_COMMAND naming its seq.</description>
+      <field type="uint64_t" name="time_us" units="us">Firmware time of the control tick.</field>
+      <field type="uint64_t" name="depth_time_us" units="us">Firmware time the depth reading was received (0: none yet).</field>
+      <field type="uint64_t" name="fix_time_us" units="us">Firmware time the GNSS fix was received (0: none yet).</field>
+      <field type="uint32_t" name="seq">Sample number, +1 per tick.</field>
+      <field type="int32_t" name="lat" units="degE7">Latitude of the fix.</field>
+      <field type="int32_t" name="lon" units="degE7">Longitude of the fix.</field>
+      <field type="float" name="depth_m" units="m">Depth below the transducer; NaN when there is no reading.</field>
+      <field type="float" name="speed_mps" units="m/s">GNSS speed over ground.</field>
+      <field type="float" name="course_deg" units="deg">GNSS course over ground, 0 = north, clockwise.</field>
+      <field type="float" name="hdop">GNSS horizontal dilution of precision.</field>
+      <field type="uint32_t" name="command_latency_us" units="us">Firmware time from the sample a command answered to that command's arrival (last command).</field>
+      <field type="uint16_t" name="pwm_left_us" units="us">Pulse width applied to the left thruster this tick.</field>
+      <field type="uint16_t" name="pwm_right_us" units="us">Pulse width applied to the right thruster this tick.</field>
+      <field type="uint16_t" name="failsafe" enum="ASV_FAILSAFE" display="bitmask">Failsafes holding the thrusters at neutral.</field>
+      <field type="uint16_t" name="loop_overruns">Control ticks that overran their time budget since boot.</field>
+      <field type="uint8_t" name="depth_confidence" units="%">Echosounder confidence of the reading (NMEA sounders: 100).</field>
+      <field type="uint8_t" name="depth_fresh">1 if the reading arrived since the previous sample, else 0 (a reading is never reported fresh twice).</field>
+      <field type="uint8_t" name="fix_type" enum="GPS_FIX_TYPE">GNSS fix type.</field>
+      <field type="uint8_t" name="satellites">Satellites used in the fix.</field>
+    </message>
+    <message id="43001" name="ASV_COMMAND">
+      <description>The companion's command for one sample: normalized surge and yaw-rate demand, mixed into differential thrust by the firmware.</description>
+      <field type="uint32_t" name="sample_seq">ASV_SAMPLE.seq this command answers.</field>
+      <field type="float" name="surge">Surge demand in [-1, 1] (forward positive).</field>
+      <field type="float" name="yaw_rate">Yaw-rate demand in [-1, 1] (counter-clockwise, i.e. left, positive).</field>
+      <field type="uint8_t" name="target_system">System ID.</field>
+      <field type="uint8_t" name="target_component">Component ID.</field>
+    </message>
+  </messages>
+</mavlink>
