@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.stamp-install
 MAPS   := data/maps/.stamp
 
-.PHONY: setup test demo maps bench difficulty gp-vs-exact clean
+.PHONY: setup test test-python test-firmware firmware demo maps bench difficulty gp-vs-exact clean
 
 $(STAMP): companion/pyproject.toml training/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,8 +24,19 @@ $(MAPS): $(STAMP) training/training/maps.py
 
 maps: $(MAPS)
 
-test: setup
+test: test-python test-firmware
+
+test-python: setup
 	$(PY) -m pytest -q companion/tests training/tests
+
+# The firmware core, offline: CMake + GoogleTest (Debian's libgtest-dev), MAVLink headers from mavgen.
+FW_BUILD := build/firmware
+firmware: setup
+	cmake -S firmware -B $(FW_BUILD) -G Ninja -DASV_PYTHON=$(abspath $(PY)) > /dev/null
+	cmake --build $(FW_BUILD)
+
+test-firmware: firmware
+	ctest --test-dir $(FW_BUILD) --output-on-failure -j2
 
 demo: setup $(MAPS)
 	$(PY) -m training demo --maps data/maps/test --out runs/demo

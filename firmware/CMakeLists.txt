@@ -29,7 +29,9 @@ add_custom_target(asv_mavlink DEPENDS "${ASV_MAVLINK_DIR}/asv/mavlink.h")
 file(GLOB ASV_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lib/*/src/*.cpp")
 add_library(asv_core STATIC ${ASV_CORE_SOURCES})
 file(GLOB ASV_CORE_DIRS LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/lib/*/src")
-target_include_directories(asv_core PUBLIC ${ASV_CORE_DIRS} "${ASV_MAVLINK_DIR}" "${ASV_MAVLINK_DIR}/asv")
+target_include_directories(asv_core PUBLIC ${ASV_CORE_DIRS})
+# Generated code: its own warnings are not ours to fix.
+target_include_directories(asv_core SYSTEM PUBLIC "${ASV_MAVLINK_DIR}" "${ASV_MAVLINK_DIR}/asv")
 add_dependencies(asv_core asv_mavlink)
 
 enable_testing()

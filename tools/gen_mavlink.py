@@ -25,13 +25,19 @@ def generate(lang: str, out: Path) -> Path:
     import pymavlink
     from pymavlink.generator import mavgen
 
+    if lang == "Python3":
+        sys.path.insert(0, str(ROOT / "companion"))
+        from companion.dialect import generate as generate_python
+
+        return generate_python(DIALECT, out).parent
+
     shipped = Path(pymavlink.__file__).parent / "dialects" / "v20"
     stage = out / "xml"
     stage.mkdir(parents=True, exist_ok=True)
     for name in ("common.xml", "standard.xml", "minimal.xml"):
         shutil.copy(shipped / name, stage / name)
     shutil.copy(DIALECT, stage / DIALECT.name)
-    opts = mavgen.Opts(str(out if lang == "C" else out / "asv.py"), wire_protocol="2.0", language=lang, validate=True)
+    opts = mavgen.Opts(str(out), wire_protocol="2.0", language=lang, validate=True)
     if not mavgen.mavgen(opts, [str(stage / DIALECT.name)]):
         raise SystemExit(f"mavgen failed for {DIALECT}")
     return out
