@@ -1,0 +1,22 @@
+// The one hardware seam. The ESP32 HAL (firmware/hal/esp32) and the POSIX
+// SITL HAL (firmware/sitl) implement it; the core never sees a board.
+#pragma once
+#include <stddef.h>
+#include <stdint.h>
+
+namespace asv {
+
+class Hal {
+ public:
+  virtual ~Hal() = default;
+  virtual uint64_t now_us() = 0;
+  // Non-blocking reads return how many bytes were read (0: none waiting).
+  virtual size_t companion_read(uint8_t* buf, size_t cap) = 0;
+  virtual void companion_write(const uint8_t* buf, size_t len) = 0;
+  virtual size_t gnss_read(uint8_t* buf, size_t cap) = 0;
+  virtual size_t sbes_read(uint8_t* buf, size_t cap) = 0;
+  virtual void sbes_write(const uint8_t* buf, size_t len) = 0;
+  virtual void set_pwm(uint16_t left_us, uint16_t right_us) = 0;
+};
+
+}  // namespace asv

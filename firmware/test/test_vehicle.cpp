@@ -1,0 +1,332 @@
+// The Vehicle (the real firmware logic) against a host HAL with byte queues, time driven by the test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "Vehicle.h"
+
+using namespace asv;
+
+namespace {
+
+struct QueueHal : Hal {
+  uint64_t t = 1000000;
+  std::deque<uint8_t> to_fw, gnss, sbes;
+  std::vector<uint8_t> from_fw, sbes_out;
+  uint16_t pwm_left = 0, pwm_right = 0;
+  uint64_t now_us() override { return t; }
+  static size_t drain(std::deque<uint8_t>& q, uint8_t* buf, size_t cap) {
+    size_t n = 0;
+    while (n < cap && !q.empty()) {
+      buf[n++] = q.front();
+      q.pop_front();
+    }
+    return n;
+  }
+  size_t companion_read(uint8_t* b, size_t c) override { return drain(to_fw, b, c); }
+  void companion_write(const uint8_t* b, size_t n) override { from_fw.insert(from_fw.end(), b, b + n); }
+  size_t gnss_read(uint8_t* b, size_t c) override { return drain(gnss, b, c); }
+  size_t sbes_read(uint8_t* b, size_t c) override { return drain(sbes, b, c); }
+  void sbes_write(const uint8_t* b, size_t n) override { sbes_out.insert(sbes_out.end(), b, b + n); }
+  void set_pwm(uint16_t l, uint16_t r) override {
+    pwm_left = l;
+    pwm_right = r;
+  }
+};
+
+struct MemoryStore : ParamStore {
+  std::map<std::string, float> kv;
+  bool load(const char* n, float* v) override {
+    auto it = kv.find(n);
+    if (it == kv.end()) return false;
+    *v = it->second;
+    return true;
+  }
+  bool save(const char* n, float v) override {
+    kv[n] = v;
+    return true;
+  }
+};
+
+class Boat : public ::testing::Test {
+ protected:
+  QueueHal hal;
+  MemoryStore store;
+  Vehicle fw{hal, store};
+  Link companion{255, 191};
+  std::vector<mavlink_message_t> received;
+
+  void SetUp() override { fw.init(); }
+
+  void to_fw(const mavlink_message_t& m) {
+    uint8_t buf[MAVLINK_MAX_PACKET_LEN];
+    size_t n = Link::to_bytes(m, buf);
+    hal.to_fw.insert(hal.to_fw.end(), buf, buf + n);
+  }
+  void heartbeat() {
+    mavlink_message_t m;
+    mavlink_msg_heartbeat_pack_status(255, 191, companion.tx_status(), &m, MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE);
+    to_fw(m);
+  }
+  void command(uint32_t seq, float u, float w) {
+    mavlink_message_t m;
+    mavlink_msg_asv_command_pack_status(255, 191, companion.tx_status(), &m, seq, u, w, 1, 1);
+    to_fw(m);
+  }
+  void arm(bool on, float force = 0) {
+    mavlink_message_t m;
+    mavlink_msg_command_long_pack_status(255, 191, companion.tx_status(), &m, 1, 1, MAV_CMD_COMPONENT_ARM_DISARM, 0, on ? 1.f : 0.f, force, 0, 0, 0, 0, 0);
+    to_fw(m);
+  }
+  void gnss() {
+    const char* s = "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n";
+    hal.gnss.insert(hal.gnss.end(), s, s + strlen(s));
+  }
+  void depth(uint32_t mm) {
+    std::vector<uint8_t> f = {'B', 'R', 5, 0, 0xbb, 0x04, 0, 0, static_cast<uint8_t>(mm), static_cast<uint8_t>(mm >> 8), static_cast<uint8_t>(mm >> 16), 0, 90};
+    uint16_t sum = 0;
+    for (uint8_t b : f) sum += b;
+    f.push_back(static_cast<uint8_t>(sum));
+    f.push_back(static_cast<uint8_t>(sum >> 8));
+    hal.sbes.insert(hal.sbes.end(), f.begin(), f.end());
+  }
+  // Advance time in 1 ms steps, running whatever the scheduler says is due.
+  void run_ms(int ms) {
+    for (int i = 0; i < ms; ++i) {
+      hal.t += 1000;
+      fw.poll();
+    }
+    collect();
+  }
+  void collect() {
+    mavlink_message_t m;
+    for (uint8_t b : hal.from_fw)
+      if (companion.feed(b, &m)) received.push_back(m);
+    hal.from_fw.clear();
+  }
+  std::vector<mavlink_asv_sample_t> samples() {
+    std::vector<mavlink_asv_sample_t> out;
+    for (auto& m : received)
+      if (m.msgid == MAVLINK_MSG_ID_ASV_SAMPLE) {
+        mavlink_asv_sample_t s;
+        mavlink_msg_asv_sample_decode(&m, &s);
+        out.push_back(s);
+      }
+    return out;
+  }
+  std::vector<std::string> texts() {
+    std::vector<std::string> out;
+    for (auto& m : received)
+      if (m.msgid == MAVLINK_MSG_ID_STATUSTEXT) {
+        char t[51] = {};
+        mavlink_msg_statustext_get_text(&m, t);
+        out.push_back(t);
+      }
+    return out;
+  }
+  int ack_result() {
+    for (auto it = received.rbegin(); it != received.rend(); ++it)
+      if (it->msgid == MAVLINK_MSG_ID_COMMAND_ACK) return mavlink_msg_command_ack_get_result(&*it);
+    return -1;
+  }
+  // Companion alive, sensors streaming, armed, commanding forward.
+  void get_going() {
+    for (int k = 0; k < 10; ++k) {
+      heartbeat();
+      gnss();
+      depth(2000);
+      run_ms(100);
+    }
+    arm(true);
+    run_ms(10);
+    ASSERT_EQ(ack_result(), MAV_RESULT_ACCEPTED);
+  }
+  void keep_alive(int ms, float u, bool send_heartbeat = true, bool send_command = true) {
+    for (int k = 0; k < ms / 10; ++k) {
+      if (k % 10 == 0) {
+        if (send_heartbeat) heartbeat();
+        gnss();
+        depth(2000);
+      }
+      if (send_command && k % 10 == 5 && fw.sample_seq() > 0) command(fw.sample_seq(), u, 0.0f);
+      run_ms(10);
+    }
+  }
+};
+
+}  // namespace
+
+TEST_F(Boat, OneSamplePerControlTickWithIncreasingSeqAndFreshDepthOnce) {
+  depth(2470);
+  run_ms(1000);  // 5 Hz by default
+  auto s = samples();
+  ASSERT_GE(s.size(), 4u);
+  ASSERT_LE(s.size(), 6u);
+  for (size_t i = 1; i < s.size(); ++i) {
+    EXPECT_EQ(s[i].seq, s[i - 1].seq + 1);
+    EXPECT_EQ(s[i].time_us - s[i - 1].time_us, 200000u);
+  }
+  int fresh = 0;
+  for (auto& x : s) fresh += x.depth_fresh;
+  EXPECT_EQ(fresh, 1);  // one reading, reported new exactly once
+  EXPECT_EQ(s.back().failsafe & kFsNotArmed, kFsNotArmed);
+  EXPECT_EQ(hal.pwm_left, 1500);
+  EXPECT_FALSE(hal.sbes_out.empty());  // pinged the sounder on its schedule
+}
+
+TEST_F(Boat, ArmingIsDeniedWithReasonsUntilCompanionAndSensorsAreThere) {
+  arm(true);
+  run_ms(10);
+  EXPECT_EQ(ack_result(), MAV_RESULT_DENIED);
+  auto t = texts();
+  EXPECT_NE(std::find(t.begin(), t.end(), "Arming denied: GNSS fix lost"), t.end());
+  EXPECT_NE(std::find(t.begin(), t.end(), "Arming denied: companion heartbeat lost"), t.end());
+  EXPECT_FALSE(fw.armed());
+  get_going();
+  EXPECT_TRUE(fw.armed());
+}
+
+TEST_F(Boat, CommandDrivesThrustersOnTheNextTickAndLatencyIsMeasured) {
+  get_going();
+  keep_alive(1000, 0.6f);
+  EXPECT_GT(hal.pwm_left, 1500);
+  EXPECT_EQ(hal.pwm_left, hal.pwm_right);
+  // Answer the next sample exactly 37 ms after it was produced.
+  const size_t before = samples().size();
+  while (samples().size() == before) run_ms(1);
+  const uint32_t seq = samples().back().seq;
+  run_ms(36);
+  command(seq, 0.6f, 0.0f);
+  run_ms(1);
+  while (samples().back().seq == seq) run_ms(1);
+  EXPECT_EQ(samples().back().failsafe, 0);
+  EXPECT_NEAR(samples().back().command_latency_us, 37000.0, 1000.0);
+}
+
+TEST_F(Boat, CommandsForOldSamplesAreIgnored) {
+  get_going();
+  keep_alive(1000, 0.5f);
+  const uint16_t before = hal.pwm_left;
+  command(fw.sample_seq() - Vehicle::kSampleHistory, -1.0f, 0.0f);  // far too late
+  run_ms(250);
+  EXPECT_EQ(hal.pwm_left, before);
+}
+
+// Everything alive except what `drop` names; returns the time thrust went neutral after the drop.
+static uint64_t neutral_after_dropping(QueueHal& hal, std::function<void(bool hb, bool cmd)> step, bool drop_hb, bool drop_cmd, uint64_t* dropped_at) {
+  *dropped_at = hal.t;
+  for (int k = 0; k < 400; ++k) {
+    step(!drop_hb && k % 10 == 0, !drop_cmd && k % 10 == 5);
+    if (hal.pwm_left == 1500) return hal.t;
+  }
+  return 0;
+}
+
+TEST_F(Boat, HeartbeatLossStopsThrustersWithinOneTickOfTheTimeout) {
+  get_going();
+  keep_alive(1000, 1.0f);
+  ASSERT_GT(hal.pwm_left, 1500);
+  heartbeat();
+  run_ms(1);
+  uint64_t last_hb;
+  const uint64_t neutral = neutral_after_dropping(
+      hal,
+      [this](bool, bool cmd) {
+        gnss();
+        depth(2000);
+        if (cmd) command(fw.sample_seq(), 1.0f, 0.0f);
+        run_ms(10);
+      },
+      true, false, &last_hb);
+  ASSERT_NE(neutral, 0u);
+  const uint64_t timeout = 1500000, tick = 200000;
+  EXPECT_GT(neutral - last_hb, timeout - 2000);
+  EXPECT_LE(neutral - last_hb, timeout + tick + 10000);
+  auto t = texts();
+  EXPECT_NE(std::find(t.begin(), t.end(), "Failsafe: companion heartbeat lost"), t.end());
+  EXPECT_TRUE(samples().back().failsafe & kFsHeartbeatLost);
+  EXPECT_FALSE(samples().back().failsafe & kFsCommandStale);
+}
+
+TEST_F(Boat, StaleCommandsStopThrustersAndFreshOnesResume) {
+  get_going();
+  keep_alive(1000, 1.0f);
+  ASSERT_GT(hal.pwm_left, 1500);
+  const uint64_t stop = hal.t;
+  uint64_t neutral_at = 0;
+  for (int k = 0; k < 200 && !neutral_at; ++k) {
+    keep_alive(10, 1.0f, true, /*send_command=*/false);
+    if (hal.pwm_left == 1500) neutral_at = hal.t;
+  }
+  ASSERT_NE(neutral_at, 0u);
+  // the last command arrived <= 100 ms before `stop`; timeout 0.5 s; one tick is 0.2 s
+  EXPECT_LE(neutral_at - stop, 500000u + 200000u);
+  keep_alive(1000, 1.0f);
+  EXPECT_GT(hal.pwm_left, 1500);
+  auto t = texts();
+  EXPECT_NE(std::find(t.begin(), t.end(), "Cleared: commands stale"), t.end());
+}
+
+TEST_F(Boat, SensorLossIsAFailsafeWithItsReason) {
+  get_going();
+  keep_alive(1000, 1.0f);
+  for (int k = 0; k < 150; ++k) {  // 1.5 s without GNSS or echosounder
+    if (k % 10 == 0) heartbeat();
+    if (k % 10 == 5) command(fw.sample_seq(), 1.0f, 0.0f);
+    run_ms(10);
+  }
+  EXPECT_EQ(hal.pwm_left, 1500);
+  EXPECT_EQ(fw.failsafe() & (kFsGnssLost | kFsSbesSilent), kFsGnssLost | kFsSbesSilent);
+}
+
+TEST_F(Boat, ParametersAreServedSetWithinRangeAndPersisted) {
+  mavlink_message_t m;
+  mavlink_msg_param_request_list_pack_status(255, 191, companion.tx_status(), &m, 1, 1);
+  to_fw(m);
+  run_ms(5);
+  int values = 0;
+  for (auto& r : received) values += r.msgid == MAVLINK_MSG_ID_PARAM_VALUE;
+  EXPECT_EQ(values, kParamCount);
+  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, "FS_CMD_MS", 300.0f, MAV_PARAM_TYPE_REAL32);
+  to_fw(m);
+  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, "LOOP_HZ", 500.0f, MAV_PARAM_TYPE_REAL32);
+  to_fw(m);
+  run_ms(5);
+  EXPECT_FLOAT_EQ(store.kv["FS_CMD_MS"], 300.0f);
+  EXPECT_EQ(store.kv.count("LOOP_HZ"), 0u);  // out of range: refused
+  EXPECT_FLOAT_EQ(fw.params().get(kParamLoopHz), 5.0f);
+  QueueHal hal2;
+  Vehicle rebooted(hal2, store);
+  rebooted.init();
+  EXPECT_FLOAT_EQ(rebooted.params().get(kParamFsCommandMs), 300.0f);
+}
+
+TEST_F(Boat, LoopRateParameterChangesTheSampleRate) {
+  mavlink_message_t m;
+  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, "LOOP_HZ", 10.0f, MAV_PARAM_TYPE_REAL32);
+  to_fw(m);
+  run_ms(300);
+  received.clear();
+  run_ms(1000);
+  EXPECT_NEAR(static_cast<int>(samples().size()), 10, 1);
+}
+
+TEST_F(Boat, WithSigningOnUnsignedCommandsAreIgnored) {
+  uint8_t key[32];
+  for (int i = 0; i < 32; ++i) key[i] = static_cast<uint8_t>(i);
+  fw.set_signing_key(key, 0);
+  arm(true);  // unsigned
+  run_ms(10);
+  EXPECT_EQ(ack_result(), -1);
+  EXPECT_GE(fw.link().rejected_unsigned(), 1u);
+  companion.set_signing_key(key, 1000);
+  arm(true);
+  run_ms(10);
+  EXPECT_EQ(ack_result(), MAV_RESULT_DENIED);  // heard (signed), denied for the missing sensors
+}
