@@ -24,10 +24,11 @@ $(MAPS): $(STAMP) training/training/maps.py
 
 maps: $(MAPS)
 
-test: test-python test-firmware
+test: test-firmware test-python
 
-test-python: setup
-	$(PY) -m pytest -q companion/tests training/tests
+# hil_tests run the firmware SITL binary, so the firmware is built first.
+test-python: setup firmware
+	$(PY) -m pytest -q companion/tests training/tests hil_tests
 
 # The firmware core, offline: CMake + GoogleTest (Debian's libgtest-dev), MAVLink headers from mavgen.
 FW_BUILD := build/firmware

@@ -42,3 +42,7 @@ target_link_libraries(asv_unit_tests PRIVATE asv_core GTest::gtest_main)
 target_compile_definitions(asv_unit_tests PRIVATE ASV_ROOT="${ASV_ROOT}")
 include(GoogleTest)
 gtest_discover_tests(asv_unit_tests)
+
+# SITL: the real core on a POSIX HAL (pty companion link, UDP world port).
+add_executable(asv_sitl sitl/sitl_main.cpp)
+target_link_libraries(asv_sitl PRIVATE asv_core util)

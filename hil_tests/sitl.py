@@ -1,0 +1,162 @@
+"""Drive the firmware SITL binary: lockstep time and sensor bytes over its UDP
+world port, the companion link over its real pseudo-terminal.
+
+    with Sitl(tmp_path) as fw:
+        link = fw.open_companion()          # a raw serial port (the pty's slave)
+        fw.advance(0.5)                     # run 0.5 s of firmware time
+        fw.pwm                              # (left_us, right_us) last applied
+"""
+
+from __future__ import annotations
+
+import os
+import select
+import socket
+import struct
+import subprocess
+import termios
+import tty
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SITL_BINARY = ROOT / "build" / "firmware" / "asv_sitl"
+
+
+def nmea(body: str) -> bytes:
+    """A sentence with its checksum: nmea("GPGGA,...") -> b"$GPGGA,...*hh\\r\\n"."""
+    ck = 0
+    for ch in body.encode():
+        ck ^= ch
+    return f"${body}*{ck:02X}\r\n".encode()
+
+
+def ping_distance_simple(depth_m: float, confidence: int = 95) -> bytes:
+    payload = struct.pack("<IB", int(round(depth_m * 1000)), confidence)
+    frame = b"BR" + struct.pack("<HHBB", len(payload), 1211, 0, 0) + payload
+    return frame + struct.pack("<H", sum(frame) & 0xFFFF)
+
+
+class SerialPort:
+    """The companion's end of the link: a raw, non-blocking tty file descriptor."""
+
+    def __init__(self, path: str | Path):
+        self.fd = os.open(str(path), os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
+        tty.setraw(self.fd)
+        attrs = termios.tcgetattr(self.fd)
+        attrs[3] &= ~termios.ECHO
+        termios.tcsetattr(self.fd, termios.TCSANOW, attrs)
+
+    def write(self, data: bytes) -> None:
+        os.write(self.fd, data)
+
+    def read(self) -> bytes:
+        chunks = []
+        while True:
+            try:
+                b = os.read(self.fd, 4096)
+            except BlockingIOError:
+                break
+            if not b:
+                break
+            chunks.append(b)
+        return b"".join(chunks)
+
+    def close(self) -> None:
+        os.close(self.fd)
+
+
+class Sitl:
+    def __init__(self, workdir: Path, signing_key_hex: str | None = None, extra_args: list[str] | None = None):
+        if not SITL_BINARY.exists():
+            raise FileNotFoundError(f"{SITL_BINARY} not built: run `make firmware`")
+        self.workdir = Path(workdir)
+        self.link_path = self.workdir / "companion.pty"
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", 0))
+        probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        probe.bind(("127.0.0.1", 0))
+        self.world_port = probe.getsockname()[1]
+        probe.close()
+        args = [str(SITL_BINARY), "--pty-link", str(self.link_path), "--world-port", str(self.world_port), "--lockstep", "--params", str(self.workdir / "params.txt")]
+        if signing_key_hex:
+            key = self.workdir / "signing.key"
+            key.write_text(signing_key_hex + "\n")
+            args += ["--signing-key", str(key)]
+        self.proc = subprocess.Popen(args + (extra_args or []), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        self.banner = []
+        for _ in range(4):
+            line = self.proc.stdout.readline()
+            self.banner.append(line.strip())
+            if line.startswith("world port") and not signing_key_hex:
+                break
+            if line.startswith("signing"):
+                break
+        if self.proc.poll() is not None:
+            raise RuntimeError(f"asv_sitl exited: {self.banner}")
+        self.time_us = 1
+        self.pwm = (1500, 1500)
+        self.pwm_log: list[tuple[int, int, int]] = []  # (time_us, left, right)
+        self.sbes_requests = 0
+        self.sbes_depth_m: float | None = 2.0  # answer ping requests with this depth (None: silent)
+        self.gnss_sentences: list[bytes] = []  # sent every 200 ms of firmware time (None-free list)
+        self._next_gnss_us = 0
+
+    # -- world ---------------------------------------------------------------------
+    def _send(self, kind: bytes, payload: bytes) -> None:
+        self.sock.sendto(kind + payload, ("127.0.0.1", self.world_port))
+
+    def send_gnss(self, data: bytes) -> None:
+        self._send(b"G", data)
+
+    def send_sbes(self, data: bytes) -> None:
+        self._send(b"S", data)
+
+    def _handle(self, data: bytes) -> int | None:
+        kind = data[:1]
+        if kind == b"P":
+            t, left, right = struct.unpack("<QHH", data[1:13])
+            self.pwm = (left, right)
+            self.pwm_log.append((t, left, right))
+        elif kind == b"Q":
+            self.sbes_requests += 1
+            if self.sbes_depth_m is not None:
+                self.send_sbes(ping_distance_simple(self.sbes_depth_m))
+        elif kind == b"A":
+            return struct.unpack("<Q", data[1:9])[0]
+        return None
+
+    def advance(self, seconds: float, step_us: int = 1000) -> None:
+        """Run the firmware for `seconds` of its time, in lockstep steps."""
+        end = self.time_us + int(round(seconds * 1e6))
+        while self.time_us < end:
+            self.time_us += step_us
+            if self.gnss_sentences and self.time_us >= self._next_gnss_us:
+                for s in self.gnss_sentences:
+                    self.send_gnss(s)
+                self._next_gnss_us = self.time_us + 200_000
+            self._send(b"T", struct.pack("<Q", self.time_us))
+            while True:
+                r, _, _ = select.select([self.sock], [], [], 2.0)
+                if not r:
+                    raise TimeoutError(f"asv_sitl did not answer at t={self.time_us} us (exit code {self.proc.poll()})")
+                acked = self._handle(self.sock.recv(4096))
+                if acked is not None and acked >= self.time_us:
+                    break
+
+    def open_companion(self) -> SerialPort:
+        return SerialPort(self.link_path)
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+        self.sock.close()
+
+    def __enter__(self) -> "Sitl":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
