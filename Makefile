@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.stamp-install
 MAPS   := data/maps/.stamp
 
-.PHONY: setup test test-python test-firmware firmware demo maps bench difficulty gp-vs-exact clean
+.PHONY: setup test test-python test-firmware firmware firmware-bench demo maps bench difficulty gp-vs-exact clean
 
 $(STAMP): companion/pyproject.toml training/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -35,6 +35,9 @@ FW_BUILD := build/firmware
 firmware: setup
 	cmake -S firmware -B $(FW_BUILD) -G Ninja -DASV_PYTHON=$(abspath $(PY)) > /dev/null
 	cmake --build $(FW_BUILD)
+
+firmware-bench: firmware
+	tools/firmware_bench.sh
 
 test-firmware: firmware
 	ctest --test-dir $(FW_BUILD) --output-on-failure -j2

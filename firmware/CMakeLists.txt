@@ -8,6 +8,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 get_filename_component(ASV_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
 
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)  # optimised, as on the boat
+endif()
+
 option(ASV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 set(ASV_PYTHON "python3" CACHE FILEPATH "Python with pymavlink, for mavgen")
 
@@ -46,3 +50,8 @@ gtest_discover_tests(asv_unit_tests)
 # SITL: the real core on a POSIX HAL (pty companion link, UDP world port).
 add_executable(asv_sitl sitl/sitl_main.cpp)
 target_link_libraries(asv_sitl PRIVATE asv_core util)
+
+# Benchmark of one control period (instructions under callgrind, heap allocations after init).
+add_executable(asv_bench_tick bench/bench_tick.cpp)
+target_link_libraries(asv_bench_tick PRIVATE asv_core)
+target_link_options(asv_bench_tick PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)

@@ -12,7 +12,7 @@ using asv::SbesSchedule;
 static std::vector<uint8_t> ping_frame(uint16_t id, const std::vector<uint8_t>& payload, bool corrupt = false) {
   std::vector<uint8_t> f = {'B', 'R', static_cast<uint8_t>(payload.size()), static_cast<uint8_t>(payload.size() >> 8),
                             static_cast<uint8_t>(id), static_cast<uint8_t>(id >> 8), 0, 0};
-  f.insert(f.end(), payload.begin(), payload.end());
+  for (uint8_t b : payload) f.push_back(b);
   uint16_t sum = 0;
   for (uint8_t b : f) sum += b;
   if (corrupt) sum ^= 1;

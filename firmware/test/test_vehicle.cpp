@@ -15,6 +15,12 @@ using namespace asv;
 
 namespace {
 
+// MAVLink copies all 16 bytes of a param_id: never hand it a shorter literal.
+struct ParamId {
+  char id[16] = {};
+  explicit ParamId(const char* name) { strncpy(id, name, sizeof id); }
+};
+
 struct QueueHal : Hal {
   uint64_t t = 1000000;
   std::deque<uint8_t> to_fw, gnss, sbes;
@@ -293,9 +299,9 @@ TEST_F(Boat, ParametersAreServedSetWithinRangeAndPersisted) {
   int values = 0;
   for (auto& r : received) values += r.msgid == MAVLINK_MSG_ID_PARAM_VALUE;
   EXPECT_EQ(values, kParamCount);
-  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, "FS_CMD_MS", 300.0f, MAV_PARAM_TYPE_REAL32);
+  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, ParamId("FS_CMD_MS").id, 300.0f, MAV_PARAM_TYPE_REAL32);
   to_fw(m);
-  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, "LOOP_HZ", 500.0f, MAV_PARAM_TYPE_REAL32);
+  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, ParamId("LOOP_HZ").id, 500.0f, MAV_PARAM_TYPE_REAL32);
   to_fw(m);
   run_ms(5);
   EXPECT_FLOAT_EQ(store.kv["FS_CMD_MS"], 300.0f);
@@ -309,7 +315,7 @@ TEST_F(Boat, ParametersAreServedSetWithinRangeAndPersisted) {
 
 TEST_F(Boat, LoopRateParameterChangesTheSampleRate) {
   mavlink_message_t m;
-  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, "LOOP_HZ", 10.0f, MAV_PARAM_TYPE_REAL32);
+  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, ParamId("LOOP_HZ").id, 10.0f, MAV_PARAM_TYPE_REAL32);
   to_fw(m);
   run_ms(300);
   received.clear();
