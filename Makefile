@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.stamp-install
 MAPS   := data/maps/.stamp
 
-.PHONY: setup test test-python test-firmware firmware firmware-bench demo maps bench difficulty gp-vs-exact clean
+.PHONY: setup test test-python test-firmware firmware firmware-deps firmware-bench fuzz demo maps bench difficulty gp-vs-exact clean
 
 $(STAMP): companion/pyproject.toml training/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,17 +30,28 @@ test: test-firmware test-python
 test-python: setup firmware
 	$(PY) -m pytest -q companion/tests training/tests hil_tests
 
-# The firmware core, offline: CMake + GoogleTest (Debian's libgtest-dev), MAVLink headers from mavgen.
+# The firmware core, offline: CMake + GoogleTest (Debian's libgtest-dev), MAVLink headers from mavgen,
+# clang's libFuzzer, Debian's Xtensa GCC for the cross-compile, valgrind for the benchmark.
 FW_BUILD := build/firmware
-firmware: setup
+FW_DEBS  := cmake ninja-build g++ libgtest-dev valgrind clang-14 libclang-rt-14-dev gcc-xtensa-lx106 picolibc-xtensa-lx106-elf
+firmware-deps:
+	tools/ensure_debs.sh $(FW_DEBS)
+
+firmware: setup firmware-deps
 	cmake -S firmware -B $(FW_BUILD) -G Ninja -DASV_PYTHON=$(abspath $(PY)) > /dev/null
 	cmake --build $(FW_BUILD)
+
+# Every parser fuzzed for 1,000,000 executions under ASan + UBSan.
+fuzz: firmware
+	tools/fuzz.sh 1000000
 
 firmware-bench: firmware
 	tools/firmware_bench.sh
 
 test-firmware: firmware
 	ctest --test-dir $(FW_BUILD) --output-on-failure -j2
+	firmware/xtensa/build.sh build/xtensa $(FW_BUILD)/mavlink | tail -1
+	tools/fuzz.sh 20000
 
 demo: setup $(MAPS)
 	$(PY) -m training demo --maps data/maps/test --out runs/demo

@@ -55,3 +55,15 @@ target_link_libraries(asv_sitl PRIVATE asv_core util)
 add_executable(asv_bench_tick bench/bench_tick.cpp)
 target_link_libraries(asv_bench_tick PRIVATE asv_core)
 target_link_options(asv_bench_tick PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+
+# libFuzzer targets for every parser (clang only: configure with
+# CXX=clang++-14 -DASV_FUZZ=ON, usually together with -DASV_SANITIZE=ON).
+option(ASV_FUZZ "Build the libFuzzer targets" OFF)
+if(ASV_FUZZ)
+  foreach(target gnss sbes link vehicle)
+    add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
+    target_link_libraries(fuzz_${target} PRIVATE asv_core)
+    target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
