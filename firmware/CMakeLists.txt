@@ -16,6 +16,10 @@ option(ASV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 set(ASV_PYTHON "python3" CACHE FILEPATH "Python with pymavlink, for mavgen")
 
 add_compile_options(-Wall -Wextra -Wshadow -Wdouble-promotion -Werror=return-type)
+option(ASV_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(ASV_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage feedback from the core too, not just the targets
+endif()
 if(ASV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
@@ -58,7 +62,6 @@ target_link_options(asv_bench_tick PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wra
 
 # libFuzzer targets for every parser (clang only: configure with
 # CXX=clang++-14 -DASV_FUZZ=ON, usually together with -DASV_SANITIZE=ON).
-option(ASV_FUZZ "Build the libFuzzer targets" OFF)
 if(ASV_FUZZ)
   foreach(target gnss sbes link vehicle)
     add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
