@@ -66,7 +66,7 @@ class SerialPort:
 
 
 class Sitl:
-    def __init__(self, workdir: Path, signing_key_hex: str | None = None, extra_args: list[str] | None = None):
+    def __init__(self, workdir: Path, signing_key_hex: str | None = None, extra_args: list[str] | None = None, lockstep: bool = True):
         if not SITL_BINARY.exists():
             raise FileNotFoundError(f"{SITL_BINARY} not built: run `make firmware`")
         self.workdir = Path(workdir)
@@ -77,7 +77,9 @@ class Sitl:
         probe.bind(("127.0.0.1", 0))
         self.world_port = probe.getsockname()[1]
         probe.close()
-        args = [str(SITL_BINARY), "--pty-link", str(self.link_path), "--world-port", str(self.world_port), "--lockstep", "--params", str(self.workdir / "params.txt")]
+        args = [str(SITL_BINARY), "--pty-link", str(self.link_path), "--world-port", str(self.world_port), "--params", str(self.workdir / "params.txt")]
+        if lockstep:
+            args.append("--lockstep")
         if signing_key_hex:
             key = self.workdir / "signing.key"
             key.write_text(signing_key_hex + "\n")
