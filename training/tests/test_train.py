@@ -65,3 +65,18 @@ def test_bad_train_config_fails_before_training(tmp_path):
     with pytest.raises(ValueError, match="variant"):
         TrainConfig.load(p)
     assert cli(["train", "--config", str(p)]) == 2
+
+
+def test_init_model_fine_tunes_from_another_run(tmp_path, lake_dir):
+    path = write_config(tmp_path, lake_dir, total=300)
+    assert cli(["train", "--config", str(path)]) == 0
+    (first,) = (tmp_path / "runs").iterdir()
+    cfg = yaml.safe_load(path.read_text())
+    cfg["name"] = "tuned"
+    cfg["world"]["randomization"] = "deployment"
+    path.write_text(yaml.safe_dump(cfg))
+    assert cli(["train", "--config", str(path), "--init-model", str(first / "final_model.zip")]) == 0
+    tuned = next(p for p in (tmp_path / "runs").iterdir() if "tuned" in p.name)
+    assert (tuned / "final_model.zip").exists()
+    assert TrainConfig.load(tuned / "config.yaml").init_model == str(first / "final_model.zip")
+    assert yaml.safe_load((tuned / "world_config.yaml").read_text())["randomization"]["latency_mean_s"] > 0

@@ -88,7 +88,7 @@ def cmd_import_survey(a) -> int:
 def cmd_train(a) -> int:
     from .train import train_from_cli
 
-    run_dir = train_from_cli(a.config, a.resume, a.seed, a.total_timesteps, ["python", "-m", "training", *sys.argv[1:]])
+    run_dir = train_from_cli(a.config, a.resume, a.seed, a.total_timesteps, ["python", "-m", "training", *sys.argv[1:]], init_model=a.init_model)
     print(f"run directory: {run_dir}")
     return 0
 
@@ -193,6 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--resume", help="a run directory: continue from its last checkpoint")
     t.add_argument("--seed", type=int)
     t.add_argument("--total-timesteps", type=int)
+    t.add_argument("--init-model", help="start from this model's networks (fine-tuning)")
     t.set_defaults(func=cmd_train)
 
     v = sub.add_parser("evaluate", help="run an ONNX policy (or baseline:goal_seeking / baseline:band_follower) on maps")

@@ -81,6 +81,9 @@ class TrainConfig:
     """Episodes of that final evaluation (0: skip it)."""
     runs_dir: str = "runs/train"
     torch_threads: int = 2
+    init_model: str | None = None
+    """Start from this model's networks (e.g. fine-tune the paper policy with the
+    deployment randomization on); the replay buffer starts empty."""
 
     @property
     def variant(self) -> str:
@@ -241,6 +244,23 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
             raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from ({ckpt})")
         model = algo.load(ckpt, env=env, device="cpu")
         model.load_replay_buffer(run_dir / "checkpoints" / "last_replay_buffer.pkl")
+    elif cfg.init_model:
+        if not Path(cfg.init_model).is_file():
+            raise FileNotFoundError(f"init_model: {cfg.init_model} not found")
+        s = cfg.sac
+        model = algo.load(
+            cfg.init_model,
+            env=env,
+            device="cpu",
+            learning_rate=s.learning_rate,
+            buffer_size=s.buffer_size,
+            batch_size=s.batch_size,
+            train_freq=s.train_freq,
+            gradient_steps=s.gradient_steps,
+            learning_starts=s.learning_starts,
+            seed=cfg.seed,
+        )
+        model.num_timesteps = 0
     else:
         s = cfg.sac
         model = algo(
@@ -285,12 +305,12 @@ def _plain(obj):
     return obj
 
 
-def train_from_cli(config: str | None, resume: str | None, seed: int | None, total_timesteps: int | None, argv: list[str]) -> Path:
+def train_from_cli(config: str | None, resume: str | None, seed: int | None, total_timesteps: int | None, argv: list[str], init_model: str | None = None) -> Path:
     if resume:
         run_dir = Path(resume)
         cfg = TrainConfig.load(run_dir / "config.yaml", total_timesteps=total_timesteps)
         return train(cfg, run_dir, resume=True, argv=argv)
     if not config:
         raise ValueError("train: give --config FILE (or --resume RUN_DIR)")
-    cfg = TrainConfig.load(config, seed=seed, total_timesteps=total_timesteps)
+    cfg = TrainConfig.load(config, seed=seed, total_timesteps=total_timesteps, init_model=init_model)
     return train(cfg, argv=argv)
