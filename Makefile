@@ -12,7 +12,7 @@ MAPS   := data/maps/.stamp
 $(STAMP): companion/pyproject.toml training/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --upgrade --quiet pip
-	$(VENV)/bin/pip install --quiet -e companion -e "training[dev]"
+	$(VENV)/bin/pip install --quiet -e "companion[dev]" -e "training[dev]"
 	touch $@
 
 setup: $(STAMP)

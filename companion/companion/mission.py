@@ -1,0 +1,344 @@
+"""The mission file (``lake.yaml``), validated once into typed objects.
+
+``load_mission(path)`` returns a ``Mission`` or raises ``MissionError`` whose
+``problems`` are lines "field: what is wrong" (every problem found, not just
+the first). Nothing past this module sees the raw YAML.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .belief import BeliefConfig
+from .geo import LocalFrame
+
+LINK_RE = re.compile(r"^(serial://(?P<dev>[^:]+)(:(?P<baud>\d+))?|(?P<net>udpin|udpout|tcp)://(?P<host>[^:]+):(?P<port>\d+))$")
+
+
+class MissionError(ValueError):
+    def __init__(self, path: str, problems: list[str]):
+        self.path = path
+        self.problems = problems
+        super().__init__(f"{path}: " + "; ".join(problems))
+
+
+@dataclass(frozen=True)
+class LinkSpec:
+    url: str
+    kind: str  # "serial", "udpin", "udpout", "tcp"
+    device: str = ""
+    baud: int = 921600
+    host: str = ""
+    port: int = 0
+
+
+@dataclass(frozen=True)
+class Timeouts:
+    heartbeat_s: float = 3.0
+    """No firmware heartbeat for this long: link lost."""
+    sample_s: float = 1.0
+    """No ASV_SAMPLE for this long: link lost."""
+    sbes_s: float = 1.0
+    """No fresh depth reading for this long: echosounder silent."""
+    gnss_s: float = 1.0
+    """No GNSS fix for this long: fix lost."""
+    connect_s: float = 30.0
+    """Waiting for the firmware at start (and per reconnect attempt)."""
+    mission_s: float = 600.0
+    """Whole mission."""
+
+
+@dataclass(frozen=True)
+class Mission:
+    path: Path
+    link: LinkSpec
+    frame: LocalFrame
+    target_xy: tuple[float, float]
+    depth_limit_m: float
+    shallow_limit_m: float
+    goal_radius_m: float
+    area_m: tuple[float, float]
+    geofence_xy: tuple[tuple[float, float], ...] | None
+    prior_map: Path | None
+    policy: Path
+    belief: BeliefConfig
+    timeouts: Timeouts
+    on_link_loss: str
+    log_dir: Path
+    signing_key: bytes | None
+    gcs_forward: LinkSpec | None
+
+
+ALLOWED = {
+    "link",
+    "origin",
+    "target",
+    "depth_limit_m",
+    "shallow_limit_m",
+    "goal_radius_m",
+    "area",
+    "geofence",
+    "prior_map",
+    "policy",
+    "belief",
+    "timeouts",
+    "on_link_loss",
+    "log_dir",
+    "signing_key",
+    "gcs_forward",
+}
+BELIEF_KEYS = {"cell_size_m", "lengthscale_m", "sigma_sbes_m", "prior_mean_m", "prior_var", "delta", "extrapolation_step_m", "extrapolation_confidence"}
+
+
+def parse_link(url: Any, where: str, problems: list[str]) -> LinkSpec | None:
+    if not isinstance(url, str) or not LINK_RE.match(url.strip()):
+        problems.append(f"{where}: expected serial:///dev/ttyUSB0:921600, udpin://HOST:PORT, udpout://HOST:PORT or tcp://HOST:PORT, got {url!r}")
+        return None
+    m = LINK_RE.match(url.strip())
+    if m.group("dev"):
+        return LinkSpec(url, "serial", device=m.group("dev"), baud=int(m.group("baud") or 921600))
+    port = int(m.group("port"))
+    if not 0 < port < 65536:
+        problems.append(f"{where}: port {port} out of range")
+        return None
+    return LinkSpec(url, m.group("net"), host=m.group("host"), port=port)
+
+
+def _number(raw: dict, key: str, where: str, problems: list[str], default=None, lo=None, hi=None, lo_open=False):
+    v = raw.get(key, default)
+    name = f"{where}{key}"
+    if v is None:
+        problems.append(f"{name}: required")
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        problems.append(f"{name}: expected a number, got {v!r}")
+        return None
+    if lo is not None and (v <= lo if lo_open else v < lo):
+        problems.append(f"{name}: must be {'>' if lo_open else '>='} {lo}, got {v}")
+        return None
+    if hi is not None and v > hi:
+        problems.append(f"{name}: must be <= {hi}, got {v}")
+        return None
+    return float(v)
+
+
+def _point(v: Any, frame: LocalFrame | None, where: str, problems: list[str]) -> tuple[float, float] | None:
+    if isinstance(v, dict) and set(v) == {"x", "y"}:
+        x, y = v["x"], v["y"]
+        if all(isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in (x, y)):
+            return float(x), float(y)
+    elif isinstance(v, dict) and set(v) == {"lat", "lon"}:
+        lat, lon = v["lat"], v["lon"]
+        if all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in (lat, lon)) and -90 < lat < 90 and -180 <= lon <= 180:
+            if frame is None:
+                problems.append(f"{where}: lat/lon needs an origin")
+                return None
+            x, y = frame.to_xy(lat, lon)
+            return float(x), float(y)
+    problems.append(f"{where}: expected {{x: .., y: ..}} in metres or {{lat: .., lon: ..}} in degrees, got {v!r}")
+    return None
+
+
+def point_in_polygon(p: tuple[float, float], poly: tuple[tuple[float, float], ...]) -> bool:
+    """Even-odd rule; points on the boundary count as inside."""
+    x, y = p
+    inside = False
+    n = len(poly)
+    for i in range(n):
+        (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % n]
+        if (y1 > y) != (y2 > y):
+            xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
+            if xc == x:
+                return True
+            if xc > x:
+                inside = not inside
+    return inside
+
+
+def load_mission(path: str | Path) -> Mission:
+    path = Path(path)
+    here = path.parent
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise MissionError(str(path), [f"file: cannot read ({e.strerror})"]) from None
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark else "file"
+        raise MissionError(str(path), [f"{where}: not valid YAML ({getattr(e, 'problem', e)})"]) from None
+    if not isinstance(raw, dict):
+        raise MissionError(str(path), ["file: expected a mapping of mission fields"])
+    problems: list[str] = []
+    for k in sorted(set(raw) - ALLOWED):
+        problems.append(f"{k}: unknown field (known: {', '.join(sorted(ALLOWED))})")
+
+    link = None
+    if "link" in raw:
+        link = parse_link(raw["link"], "link", problems)
+    else:
+        problems.append("link: required")
+    frame = None
+    origin = raw.get("origin")
+    if origin is None:
+        problems.append("origin: required ({lat: .., lon: ..} of the local frame's origin, e.g. the map's lower-left corner)")
+    elif not (isinstance(origin, dict) and set(origin) == {"lat", "lon"}):
+        problems.append(f"origin: expected {{lat: .., lon: ..}}, got {origin!r}")
+    else:
+        try:
+            frame = LocalFrame(float(origin["lat"]), float(origin["lon"]))
+        except (TypeError, ValueError) as e:
+            problems.append(f"origin: {e}")
+
+    depth_limit = _number(raw, "depth_limit_m", "", problems, lo=0, lo_open=True, hi=100)
+    shallow = _number(raw, "shallow_limit_m", "", problems, default=0.3, lo=0)
+    if depth_limit is not None and shallow is not None and shallow >= depth_limit:
+        problems.append(f"shallow_limit_m: must be below depth_limit_m ({depth_limit}), got {shallow}")
+    goal_radius = _number(raw, "goal_radius_m", "", problems, default=1.0, lo=0, lo_open=True, hi=50)
+
+    area = raw.get("area", {"width_m": 50.0, "height_m": 50.0})
+    area_m = None
+    if not isinstance(area, dict) or set(area) - {"width_m", "height_m"}:
+        problems.append(f"area: expected {{width_m: .., height_m: ..}}, got {area!r}")
+    else:
+        w = _number(area, "width_m", "area.", problems, default=50.0, lo=1, hi=5000)
+        h = _number(area, "height_m", "area.", problems, default=50.0, lo=1, hi=5000)
+        if w is not None and h is not None:
+            area_m = (w, h)
+
+    target = None
+    if "target" in raw:
+        target = _point(raw["target"], frame, "target", problems)
+    else:
+        problems.append("target: required")
+    if target is not None and area_m is not None and not (0 <= target[0] < area_m[0] and 0 <= target[1] < area_m[1]):
+        problems.append(f"target: ({target[0]:.1f}, {target[1]:.1f}) m lies outside the area (0..{area_m[0]:g}, 0..{area_m[1]:g}) m")
+
+    fence = None
+    if raw.get("geofence") is not None:
+        g = raw["geofence"]
+        if not isinstance(g, list) or len(g) < 3:
+            problems.append("geofence: expected a list of at least 3 points")
+        else:
+            pts = [_point(p, frame, f"geofence[{i}]", problems) for i, p in enumerate(g)]
+            if all(p is not None for p in pts):
+                fence = tuple(pts)
+                if target is not None and not point_in_polygon(target, fence):
+                    problems.append("target: outside the geofence")
+
+    def existing_file(key: str, required: bool, default: str | None = None) -> Path | None:
+        v = raw.get(key, default)
+        if v is None:
+            if required:
+                problems.append(f"{key}: required")
+            return None
+        if not isinstance(v, str):
+            problems.append(f"{key}: expected a file path, got {v!r}")
+            return None
+        p = Path(v) if Path(v).is_absolute() else (here / v)
+        if not p.is_file():
+            problems.append(f"{key}: file not found: {p}")
+            return None
+        return p
+
+    prior = existing_file("prior_map", False)
+    policy = existing_file("policy", True, "../models/default.onnx")
+    key_path = existing_file("signing_key", False)
+    signing_key = None
+    if key_path is not None:
+        hexkey = key_path.read_text().strip()
+        if not re.fullmatch(r"[0-9a-fA-F]{64}", hexkey):
+            problems.append(f"signing_key: {key_path} must hold 64 hex characters (a 32-byte key)")
+        else:
+            signing_key = bytes.fromhex(hexkey)
+
+    braw = raw.get("belief", {}) or {}
+    belief = None
+    if not isinstance(braw, dict):
+        problems.append("belief: expected a mapping")
+    else:
+        for k in sorted(set(braw) - BELIEF_KEYS):
+            problems.append(f"belief.{k}: unknown field (known: {', '.join(sorted(BELIEF_KEYS))})")
+        try:
+            belief = BeliefConfig(**{k: float(v) for k, v in braw.items() if k in BELIEF_KEYS})
+        except (TypeError, ValueError) as e:
+            problems.append(f"belief: {e}")
+
+    traw = raw.get("timeouts", {}) or {}
+    timeouts = None
+    if not isinstance(traw, dict):
+        problems.append("timeouts: expected a mapping")
+    else:
+        names = {f for f in Timeouts.__dataclass_fields__}
+        for k in sorted(set(traw) - names):
+            problems.append(f"timeouts.{k}: unknown field (known: {', '.join(sorted(names))})")
+        vals = {k: _number(traw, k, "timeouts.", problems, lo=0, lo_open=True) for k in names & set(traw)}
+        if all(v is not None for v in vals.values()):
+            timeouts = Timeouts(**vals)
+
+    on_loss = raw.get("on_link_loss", "reconnect")
+    if on_loss not in ("reconnect", "stop"):
+        problems.append(f"on_link_loss: expected 'reconnect' or 'stop', got {on_loss!r}")
+    log_dir = raw.get("log_dir", "runs/missions")
+    if not isinstance(log_dir, str):
+        problems.append(f"log_dir: expected a directory path, got {log_dir!r}")
+    gcs = parse_link(raw["gcs_forward"], "gcs_forward", problems) if raw.get("gcs_forward") else None
+
+    if policy is not None and belief is not None:
+        problems += policy_problems(policy)
+
+    if problems:
+        raise MissionError(str(path), problems)
+    return Mission(
+        path=path,
+        link=link,
+        frame=frame,
+        target_xy=target,
+        depth_limit_m=depth_limit,
+        shallow_limit_m=shallow,
+        goal_radius_m=goal_radius,
+        area_m=area_m,
+        geofence_xy=fence,
+        prior_map=prior,
+        policy=policy,
+        belief=belief,
+        timeouts=timeouts,
+        on_link_loss=on_loss,
+        log_dir=Path(log_dir) if Path(log_dir).is_absolute() else here / log_dir,
+        signing_key=signing_key,
+        gcs_forward=gcs,
+    )
+
+
+def policy_problems(policy: Path) -> list[str]:
+    """The ONNX policy must load and expect the observation our builder makes for its variant."""
+    from .observation import ObservationConfig
+    from .policy import OnnxPolicy, PolicyError
+
+    try:
+        pol = OnnxPolicy(policy)
+    except PolicyError as e:
+        return [f"policy: {e}"]
+    wc = pol.world_config or {}
+    variant = wc.get("variant")
+    if variant is None:
+        return [f"policy: {policy} carries no asv.world_config metadata (export it with `python -m training export`)"]
+    try:
+        obs = ObservationConfig(variant=variant, n_frames=int(wc.get("n_frames", 4)))
+    except ValueError as e:
+        return [f"policy: {e}"]
+    if obs.size != pol.obs_size:
+        return [f"policy: expects observations of size {pol.obs_size}, but variant {variant!r} with {obs.n_frames} frames builds {obs.size}"]
+    if obs.spec.gradients not in ("belief", "true", None):
+        return [f"policy: variant {variant!r} needs an estimator the boat does not run"]
+    if obs.spec.gradients == "true":
+        return [f"policy: variant {variant!r} needs the true depth map (a simulator-only upper bound)"]
+    return []

@@ -1,0 +1,101 @@
+import textwrap
+
+import pytest
+
+from companion.cli import main as companion
+from companion.mission import MissionError, load_mission, point_in_polygon
+
+from conftest import make_policy
+
+GOOD = """
+link: serial:///dev/ttyUSB0:921600
+origin: {lat: 46.0, lon: 11.0}
+target: {x: 30.0, y: 20.0}
+depth_limit_m: 3.0
+geofence: [{x: 1, y: 1}, {x: 49, y: 1}, {x: 49, y: 49}, {x: 1, y: 49}]
+policy: policy.onnx
+belief: {lengthscale_m: 3.0}
+timeouts: {heartbeat_s: 2.0}
+"""
+
+
+def write(tmp_path, text, name="lake.yaml"):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+def problems(tmp_path, text):
+    with pytest.raises(MissionError) as e:
+        load_mission(write(tmp_path, text))
+    return e.value.problems
+
+
+def test_a_good_mission_loads_into_typed_settings(tmp_path, policy_file):
+    m = load_mission(write(tmp_path, GOOD))
+    assert m.link.kind == "serial" and m.link.device == "/dev/ttyUSB0" and m.link.baud == 921600
+    assert m.target_xy == (30.0, 20.0) and m.depth_limit_m == 3.0 and m.timeouts.heartbeat_s == 2.0
+    assert m.policy == policy_file and m.on_link_loss == "reconnect"
+    assert m.geofence_xy[2] == (49.0, 49.0)
+
+
+def test_target_in_lat_lon_is_projected_into_the_local_frame(tmp_path, policy_file):
+    m = load_mission(write(tmp_path, GOOD.replace("target: {x: 30.0, y: 20.0}", "target: {lat: 46.0001, lon: 11.0002}")))
+    assert m.target_xy[0] == pytest.approx(15.5, abs=0.2) and m.target_xy[1] == pytest.approx(11.1, abs=0.1)
+
+
+@pytest.mark.parametrize(
+    "change, expected",
+    [
+        (("depth_limit_m: 3.0", "depth_limit_m: -1"), "depth_limit_m: must be > 0"),
+        (("depth_limit_m: 3.0", "depth_limit_m: deep"), "depth_limit_m: expected a number"),
+        (("link: serial:///dev/ttyUSB0:921600", "link: com3"), "link: expected serial://"),
+        (("policy: policy.onnx", "policy: missing.onnx"), "policy: file not found"),
+        (("target: {x: 30.0, y: 20.0}", "target: {x: 30.0, y: 60.0}"), "target: (30.0, 60.0) m lies outside the area"),
+        (("target: {x: 30.0, y: 20.0}", "target: {x: 48.5, y: 48.9}\ngeofence: [{x: 1, y: 1}, {x: 40, y: 1}, {x: 1, y: 40}]"), "geofence"),
+        (("belief: {lengthscale_m: 3.0}", "belief: {lengthscale_m: 0}"), "belief: BeliefConfig: lengthscale_m must be > 0"),
+        (("belief: {lengthscale_m: 3.0}", "belief: {lenghtscale_m: 3}"), "belief.lenghtscale_m: unknown field"),
+        (("timeouts: {heartbeat_s: 2.0}", "timeouts: {heartbeat_s: 0}"), "timeouts.heartbeat_s: must be > 0"),
+        (("depth_limit_m: 3.0", "depth_limit_m: 3.0\ncolour: red"), "colour: unknown field"),
+        (("origin: {lat: 46.0, lon: 11.0}", ""), "origin: required"),
+    ],
+)
+def test_each_bad_field_is_named_with_what_is_wrong(tmp_path, policy_file, change, expected):
+    old, new = change
+    text = GOOD.replace(old, new)
+    if "geofence: [{x: 1, y: 1}, {x: 40" in new:
+        text = text.replace("geofence: [{x: 1, y: 1}, {x: 49, y: 1}, {x: 49, y: 49}, {x: 1, y: 49}]\n", "")
+        expected = "target: outside the geofence"
+    found = problems(tmp_path, text)
+    assert any(p.startswith(expected) for p in found), found
+
+
+def test_every_problem_is_reported_at_once(tmp_path, policy_file):
+    found = problems(tmp_path, GOOD.replace("depth_limit_m: 3.0", "depth_limit_m: x\nwat: 1").replace("policy.onnx", "nope.onnx"))
+    assert len(found) == 3
+
+
+def test_policy_whose_observation_does_not_match_is_refused(tmp_path):
+    make_policy(tmp_path / "policy.onnx", variant="gp", obs_size=61)
+    assert any("policy: expects observations of size 61" in p for p in problems(tmp_path, GOOD))
+    make_policy(tmp_path / "policy.onnx", variant="privileged")
+    assert any("true depth map" in p for p in problems(tmp_path, GOOD))
+
+
+def test_check_command_exits_0_or_2_with_one_line_per_problem_and_no_traceback(tmp_path, policy_file, capsys):
+    good = write(tmp_path, GOOD)
+    assert companion(["check", str(good)]) == 0
+    assert "ok" in capsys.readouterr().out
+    bad = write(tmp_path, GOOD.replace("depth_limit_m: 3.0", "depth_limit_m: -3\nfoo: 1"), "bad.yaml")
+    assert companion(["check", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(line.startswith(f"{bad}: ") for line in err) and "Traceback" not in "".join(err)
+    broken = write(tmp_path, "link: [unclosed\n", "broken.yaml")
+    assert companion(["check", str(broken)]) == 2
+    assert "not valid YAML" in capsys.readouterr().err
+    assert companion(["check", str(tmp_path / "absent.yaml")]) == 2
+
+
+def test_point_in_polygon():
+    sq = ((0, 0), (10, 0), (10, 10), (0, 10))
+    assert point_in_polygon((5, 5), sq) and not point_in_polygon((11, 5), sq) and point_in_polygon((0, 5), sq)
