@@ -9,8 +9,11 @@ world port, the companion link over its real pseudo-terminal.
 
 from __future__ import annotations
 
+import math
 import os
 import select
+import threading
+import time
 import socket
 import struct
 import subprocess
@@ -162,3 +165,62 @@ class Sitl:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def gnss_sentences(lat: float, lon: float, speed_mps: float = 0.0, course_deg: float = 0.0, fix: bool = True) -> list[bytes]:
+    """GGA + RMC for a position (degrees), as a receiver sends them each epoch."""
+    def dm(v: float, deg_digits: int) -> str:
+        a = abs(v)
+        d = int(a)
+        return f"{d:0{deg_digits}d}{(a - d) * 60:07.4f}"
+
+    ns, ew = ("N" if lat >= 0 else "S"), ("E" if lon >= 0 else "W")
+    if not fix:
+        return [nmea("GPGGA,120000,,,,,0,00,99.9,,M,,M,,"), nmea("GPRMC,120000,V,,,,,,,010125,,")]
+    knots = speed_mps / 0.514444
+    return [
+        nmea(f"GPGGA,120000,{dm(lat, 2)},{ns},{dm(lon, 3)},{ew},1,10,0.8,100.0,M,47.0,M,,"),
+        nmea(f"GPRMC,120000,A,{dm(lat, 2)},{ns},{dm(lon, 3)},{ew},{knots:.3f},{course_deg % 360:.2f},010125,,"),
+    ]
+
+
+class RealtimeWorld:
+    """A world for a real-time SITL: answers ping requests with `depth_m` and
+    sends GNSS at 5 Hz for the position the test sets (`lat`, `lon`, ...)."""
+
+    def __init__(self, sitl: Sitl, lat: float, lon: float, depth_m: float = 1.5):
+        self.sitl = sitl
+        self.lat, self.lon = lat, lon
+        self.speed_mps, self.course_deg = 0.0, 0.0
+        self.fix = True
+        self.depth_m: float | None = depth_m
+        self.pwm = (1500, 1500)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        s = self.sitl
+        next_gnss = 0.0
+        while not self._stop.is_set():
+            r, _, _ = select.select([s.sock], [], [], 0.01)
+            if r:
+                data = s.sock.recv(4096)
+                if data[:1] == b"Q" and self.depth_m is not None:
+                    s.send_sbes(ping_distance_simple(self.depth_m))
+                elif data[:1] == b"P":
+                    _, left, right = struct.unpack("<QHH", data[1:13])
+                    self.pwm = (left, right)
+            now = time.monotonic()
+            if now >= next_gnss:
+                next_gnss = now + 0.2
+                for sentence in gnss_sentences(self.lat, self.lon, self.speed_mps, self.course_deg, self.fix):
+                    s.send_gnss(sentence)
+
+    def move_to_xy(self, frame, x: float, y: float) -> None:
+        lat, lon = frame.to_latlon(x, y)
+        self.lat, self.lon = float(lat), float(lon)
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(2)

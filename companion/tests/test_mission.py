@@ -5,7 +5,7 @@ import pytest
 from companion.cli import main as companion
 from companion.mission import MissionError, load_mission, point_in_polygon
 
-from conftest import make_policy
+from policy_factory import make_policy
 
 GOOD = """
 link: serial:///dev/ttyUSB0:921600

@@ -1,7 +1,11 @@
 // Firmware SITL: the real Vehicle (the whole core) on a POSIX HAL.
 //
 //   asv_sitl --pty-link /tmp/asv-companion [--world-port 14600] [--lockstep]
-//            [--params params.txt] [--signing-key key.hex]
+//            [--params params.txt] [--signing-key key.hex] [--strict-timing]
+//
+// In real time on a shared host, preemption can make control ticks overrun
+// their MCU time budget; unless --strict-timing, the loop-stall failsafe
+// (FS_STALL_N) is therefore off in real-time SITL. Lockstep time never overruns.
 //
 // Companion link: a pseudo-terminal; its slave side is symlinked at --pty-link
 // (open it like a serial port). It survives the companion closing and
@@ -204,7 +208,7 @@ bool read_key(const char* path, uint8_t key[32]) {
 }
 
 void usage() {
-  fprintf(stderr, "usage: asv_sitl --pty-link PATH [--world-port PORT] [--lockstep] [--params FILE] [--signing-key FILE]\n");
+  fprintf(stderr, "usage: asv_sitl --pty-link PATH [--world-port PORT] [--lockstep] [--params FILE] [--signing-key FILE] [--strict-timing]\n");
 }
 
 }  // namespace
@@ -215,6 +219,7 @@ int main(int argc, char** argv) {
   const char* key_path = nullptr;
   int world_port = 14600;
   bool lockstep = false;
+  bool strict_timing = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> const char* {
@@ -227,6 +232,7 @@ int main(int argc, char** argv) {
     if (a == "--pty-link") link = next();
     else if (a == "--world-port") world_port = atoi(next());
     else if (a == "--lockstep") lockstep = true;
+    else if (a == "--strict-timing") strict_timing = true;
     else if (a == "--params") params = next();
     else if (a == "--signing-key") key_path = next();
     else {
@@ -246,6 +252,7 @@ int main(int argc, char** argv) {
   if (pty < 0 || sock < 0) return 1;
   PosixHal hal(pty, sock, lockstep);
   FileStore store(params);
+  if (!lockstep && !strict_timing) store.save("FS_STALL_N", 0.0f);
   asv::Vehicle vehicle(hal, store);
   vehicle.init();
   if (key_path) {

@@ -41,6 +41,15 @@ TEST(Failsafe, LoopStallNeedsConsecutiveOverruns) {
   EXPECT_EQ(fs.evaluate(2, true), kFsLoopStall);
   fs.on_tick_overrun(false);
   EXPECT_EQ(fs.evaluate(2, true), 0);
+  FailsafeConfig off;
+  off.loop_stall_overruns = 0;
+  Failsafe never(off);
+  never.on_heartbeat(1);
+  never.on_command(1);
+  never.on_fix(1);
+  never.on_depth(1);
+  for (int i = 0; i < 50; ++i) never.on_tick_overrun(true);
+  EXPECT_EQ(never.evaluate(2, true), 0);
 }
 
 struct FakeClock {

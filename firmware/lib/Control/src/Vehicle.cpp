@@ -19,6 +19,7 @@ const ParamDef kParamDefs[kParamCount] = {
     {"FS_CMD_MS", 100.0f, 5000.0f, 500.0f},
     {"FS_GNSS_MS", 200.0f, 10000.0f, 1000.0f},
     {"FS_SBES_MS", 200.0f, 10000.0f, 1000.0f},
+    {"FS_STALL_N", 0.0f, 100.0f, 5.0f},      // consecutive overrun control ticks = stalled (0: off)
 };
 
 namespace {
@@ -73,6 +74,7 @@ void Vehicle::apply_params() {
   fs_cfg_.command_timeout_us = static_cast<uint32_t>(p(kParamFsCommandMs) * 1000.0f);
   fs_cfg_.gnss_timeout_us = static_cast<uint32_t>(p(kParamFsGnssMs) * 1000.0f);
   fs_cfg_.sbes_timeout_us = static_cast<uint32_t>(p(kParamFsSbesMs) * 1000.0f);
+  fs_cfg_.loop_stall_overruns = static_cast<uint16_t>(p(kParamFsStallTicks));
   const uint32_t ping_us = static_cast<uint32_t>(p(kParamPingMs) * 1000.0f);
   sbes_schedule_.set_interval_us(ping_us);
   tasks_[1].period_us = static_cast<uint32_t>(1e6f / p(kParamLoopHz));

@@ -30,6 +30,7 @@ enum ParamIndex : uint8_t {
   kParamFsCommandMs,
   kParamFsGnssMs,
   kParamFsSbesMs,
+  kParamFsStallTicks,  // consecutive overrun ticks that count as a stalled loop (0: off)
   kParamCount
 };
 

@@ -23,7 +23,7 @@ struct FailsafeConfig {
   uint32_t command_timeout_us = 500000;
   uint32_t gnss_timeout_us = 1000000;
   uint32_t sbes_timeout_us = 1000000;
-  uint16_t loop_stall_overruns = 5;  // consecutive overrun ticks
+  uint16_t loop_stall_overruns = 5;  // consecutive overrun ticks (0: off)
 };
 
 class Failsafe {

@@ -1,0 +1,325 @@
+"""``companion run``: the mission loop, driven by the firmware's samples.
+
+Wait for the firmware's heartbeat, check its loop rate against the policy's,
+arm, then for every ASV_SAMPLE: to the local frame, fold a fresh depth reading
+into the belief at the position the reading was taken (interpolated between
+GNSS fixes by firmware time), build the observation with the training code,
+run the ONNX policy, and send ASV_COMMAND naming the sample. The supervisor
+stops the boat (neutral, disarm) with a reason; Ctrl-C stops the boat first.
+"""
+
+from __future__ import annotations
+
+import math
+import select
+import time
+from collections import deque
+
+import numpy as np
+
+from .belief import GPBelief
+from .link import Link, LinkLost, open_transport
+from .mission import Mission
+from .observation import FrameStack, ObservationConfig, build_frame
+from .policy import OnnxPolicy
+from .runlog import RunLog, plot_report
+from .supervisor import Stop, Supervisor
+
+FIRMWARE_SYSID = 1
+
+
+class MissionAbort(RuntimeError):
+    pass
+
+
+class MissionRun:
+    def __init__(self, mission: Mission):
+        self.m = mission
+        self.policy = OnnxPolicy(mission.policy)
+        wc = self.policy.world_config or {}
+        self.dt_s = float(wc.get("dt_s", 0.2))
+        self.obs_cfg = ObservationConfig(
+            variant=wc.get("variant", "gp"),
+            n_frames=int(wc.get("n_frames", 4)),
+            probe_distance_m=float(wc.get("probe_distance_m", 2.0)),
+            depth_limit_m=mission.depth_limit_m,
+        )
+        cs = mission.belief.cell_size_m
+        shape = (int(math.ceil(mission.area_m[1] / cs)), int(math.ceil(mission.area_m[0] / cs)))
+        self.belief = GPBelief(mission.belief, shape, n=1) if self.obs_cfg.spec.gradients == "belief" else None
+        self.frames = FrameStack(self.obs_cfg, 1)
+        self.log = RunLog(mission.log_dir, self.obs_cfg.feature_names, self.obs_cfg.n_frames)
+        forward = open_transport(mission.gcs_forward) if mission.gcs_forward else None
+        self.supervisor = Supervisor(mission)
+        self.link = self._connect(forward)
+        self.fixes: deque = deque(maxlen=8)  # (fix_time_us, x, y)
+        self.heading = 0.0
+        self.prev: dict | None = None  # previous sample's speed, heading, yaw rate, time
+        self.prev_action = np.zeros((1, 2))
+        self.depth = float("nan")
+        self.samples = 0
+        self.compute_ms: list[float] = []
+        self.fw_latency_ms: list[float] = []
+        self.path_m = 0.0
+        self.last_xy: tuple[float, float] | None = None
+        self.started = time.monotonic()
+        self.last_heartbeat_sent = 0.0
+        self.last_sample_wall = time.monotonic()
+        self.last_seq = 0
+        self.statustexts: list[str] = []
+
+    # ---------------------------------------------------------------- link
+    def _connect(self, forward) -> Link:
+        deadline = time.monotonic() + self.m.timeouts.connect_s
+        while True:
+            try:
+                return Link(self.m.link, self.log.tlog, self.m.signing_key, forward)
+            except LinkLost as e:
+                if time.monotonic() > deadline:
+                    raise MissionAbort(f"cannot open the link: {e}") from e
+                time.sleep(0.5)
+
+    def _pump(self, timeout_s: float) -> list:
+        """Messages that arrive within `timeout_s` (heartbeats go out meanwhile)."""
+        now = time.monotonic()
+        if now - self.last_heartbeat_sent >= 0.5:
+            self.link.heartbeat()
+            self.last_heartbeat_sent = now
+        try:
+            r, _, _ = select.select([self.link.fileno()], [], [], timeout_s)
+        except (OSError, ValueError) as e:
+            raise LinkLost(str(e)) from e
+        msgs = self.link.receive() if r else []
+        for msg in msgs:
+            if msg.get_type() == "STATUSTEXT":
+                self.statustexts.append(msg.text)
+                self.log.event(f"firmware: {msg.text}")
+        return msgs
+
+    def _wait_for(self, kind: str, timeout_s: float, accept=lambda m: True):
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            for msg in self._pump(0.05):
+                if msg.get_type() == kind and msg.get_srcSystem() == FIRMWARE_SYSID and accept(msg):
+                    return msg
+        return None
+
+    # -------------------------------------------------------------- phases
+    def handshake(self) -> None:
+        if self._wait_for("HEARTBEAT", self.m.timeouts.connect_s) is None:
+            raise MissionAbort(f"no firmware heartbeat on {self.m.link.url} within {self.m.timeouts.connect_s:g} s")
+        self.log.event("firmware heartbeat")
+        want_hz = round(1.0 / self.dt_s, 3)
+        self.link.param_request("LOOP_HZ")
+        p = self._wait_for("PARAM_VALUE", 3.0, lambda m: m.param_id == "LOOP_HZ")
+        if p is None:
+            raise MissionAbort("the firmware does not answer PARAM_REQUEST_READ LOOP_HZ")
+        if abs(p.param_value - want_hz) > 1e-3:
+            self.log.event(f"LOOP_HZ {p.param_value:g} -> {want_hz:g} (the policy's control rate)")
+            self.link.param_set("LOOP_HZ", want_hz)
+            p = self._wait_for("PARAM_VALUE", 3.0, lambda m: m.param_id == "LOOP_HZ")
+            if p is None or abs(p.param_value - want_hz) > 1e-3:
+                raise MissionAbort(f"the firmware refused LOOP_HZ = {want_hz:g} (the policy was trained at {want_hz:g} Hz)")
+        deadline = time.monotonic() + self.m.timeouts.connect_s
+        while time.monotonic() < deadline:
+            self.link.arm(True)
+            ack = self._wait_for("COMMAND_ACK", 1.0, lambda m: m.command == 400)
+            if ack is not None and ack.result == 0:
+                self.log.event("armed")
+                return
+        why = "; ".join(t for t in self.statustexts[-4:] if t.startswith("Arming denied")) or "no answer"
+        raise MissionAbort(f"arming refused: {why}")
+
+    def loop(self) -> Stop:
+        m = self.m
+        while True:
+            if time.monotonic() - self.started > m.timeouts.mission_s:
+                return Stop("stopped", f"mission timeout ({m.timeouts.mission_s:g} s)")
+            try:
+                msgs = self._pump(0.05)
+            except LinkLost as e:
+                stop = self._link_lost(str(e))
+                if stop:
+                    return stop
+                continue
+            for msg in msgs:
+                if msg.get_type() == "ASV_SAMPLE" and msg.get_srcSystem() == FIRMWARE_SYSID:
+                    if msg.seq <= self.last_seq and self.last_seq - msg.seq < 1000:
+                        continue  # a stale sample (e.g. buffered across a reconnect)
+                    stop = self.on_sample(msg)
+                    if stop:
+                        return stop
+            if time.monotonic() - self.last_sample_wall > m.timeouts.sample_s:
+                stop = self._link_lost(f"no sample for {m.timeouts.sample_s:g} s")
+                if stop:
+                    return stop
+
+    def _link_lost(self, why: str) -> Stop | None:
+        self.log.event(f"link lost: {why}")
+        if self.m.on_link_loss == "stop":
+            return Stop("aborted", f"link lost ({why})")
+        deadline = time.monotonic() + self.m.timeouts.connect_s
+        while time.monotonic() < deadline:
+            try:
+                self.link.reopen()
+                if self._wait_for("ASV_SAMPLE", 2.0) is not None:
+                    self.log.event("link back; resuming")
+                    self.last_sample_wall = time.monotonic()
+                    self.link.arm(True)  # the firmware disarms nothing on link loss, but re-assert
+                    return None
+            except LinkLost:
+                time.sleep(0.5)
+        return Stop("aborted", f"link lost ({why}) and not back within {self.m.timeouts.connect_s:g} s")
+
+    def on_sample(self, s) -> Stop | None:
+        t0 = time.perf_counter()
+        self.last_sample_wall = time.monotonic()
+        self.last_seq = s.seq
+        m = self.m
+        x, y = (float(v) for v in m.frame.to_xy(s.lat * 1e-7, s.lon * 1e-7))
+        if s.fix_type >= 2 and (not self.fixes or self.fixes[-1][0] != s.fix_time_us):
+            self.fixes.append((int(s.fix_time_us), x, y))
+        if s.speed_mps > 0.15:  # no compass: heading is the GNSS course while moving
+            self.heading = math.radians(90.0 - s.course_deg)
+        dt = self.dt_s
+        yaw_rate = 0.0
+        surge_accel = yaw_accel = 0.0
+        if self.prev is not None:
+            dt = max((s.time_us - self.prev["time_us"]) * 1e-6, 1e-3)
+            yaw_rate = (self.heading - self.prev["heading"] + math.pi) % (2 * math.pi) - math.pi
+            yaw_rate /= dt
+            surge_accel = (s.speed_mps - self.prev["speed"]) / dt
+            yaw_accel = (yaw_rate - self.prev["yaw_rate"]) / dt
+        reading_xy = (float("nan"), float("nan"))
+        if s.depth_fresh and math.isfinite(s.depth_m):
+            self.depth = float(s.depth_m)
+            reading_xy = self._position_at(int(s.depth_time_us))
+            if self.belief is not None:
+                self.belief.update(np.array([reading_xy]), np.array([self.depth]))
+        if self.last_xy is not None and s.fix_type >= 2:
+            self.path_m += math.hypot(x - self.last_xy[0], y - self.last_xy[1])
+        if s.fix_type >= 2:
+            self.last_xy = (x, y)
+        frame = build_frame(
+            self.obs_cfg,
+            xy=np.array([[x, y]]),
+            heading_rad=np.array([self.heading]),
+            target_xy=np.array([m.target_xy]),
+            surge_accel=np.array([surge_accel]),
+            yaw_accel=np.array([yaw_accel]),
+            prev_action=self.prev_action,
+            depth_m=np.array([self.depth if math.isfinite(self.depth) else m.depth_limit_m / 2]),
+            belief=self.belief,
+        )
+        obs = (self.frames.reset(frame) if self.prev is None else self.frames.push(frame))[0]
+        self.prev = {"time_us": s.time_us, "heading": self.heading, "speed": s.speed_mps, "yaw_rate": yaw_rate}
+        stop = self.supervisor.check_sample(s, (x, y), obs)
+        action = np.zeros(2)
+        if stop is None:
+            action = np.clip(self.policy(obs[None])[0], -1.0, 1.0)
+            self.link.command(s.seq, action[0], action[1])
+            self.prev_action = action[None].astype(np.float64)
+        compute_ms = (time.perf_counter() - t0) * 1e3
+        self.compute_ms.append(compute_ms)
+        if s.command_latency_us:
+            self.fw_latency_ms.append(s.command_latency_us / 1e3)
+        self.samples += 1
+        self.log.sample(
+            {
+                "wall_time": f"{time.time():.3f}",
+                "time_us": s.time_us,
+                "seq": s.seq,
+                "lat": s.lat,
+                "lon": s.lon,
+                "x_m": f"{x:.3f}",
+                "y_m": f"{y:.3f}",
+                "heading_rad": f"{self.heading:.4f}",
+                "speed_mps": f"{s.speed_mps:.3f}",
+                "fix_type": s.fix_type,
+                "depth_m": f"{s.depth_m:.3f}",
+                "depth_fresh": s.depth_fresh,
+                "reading_x_m": f"{reading_xy[0]:.3f}",
+                "reading_y_m": f"{reading_xy[1]:.3f}",
+                "failsafe": s.failsafe,
+                "action_u": f"{action[0]:.4f}",
+                "action_w": f"{action[1]:.4f}",
+                "compute_ms": f"{compute_ms:.3f}",
+                "fw_command_latency_ms": f"{s.command_latency_us / 1e3:.2f}",
+            },
+            obs,
+        )
+        return stop
+
+    def _position_at(self, t_us: int) -> tuple[float, float]:
+        """Where the boat was at firmware time t_us (between the two fixes around it)."""
+        if not self.fixes:
+            return (float("nan"), float("nan"))
+        before = [f for f in self.fixes if f[0] <= t_us]
+        after = [f for f in self.fixes if f[0] > t_us]
+        if before and after:
+            (t0, x0, y0), (t1, x1, y1) = before[-1], after[0]
+            a = (t_us - t0) / (t1 - t0)
+            return (x0 + a * (x1 - x0), y0 + a * (y1 - y0))
+        f = before[-1] if before else after[0]
+        return (f[1], f[2])
+
+    def stop_boat(self) -> None:
+        """Neutral, then disarm; best effort over a link that may be gone."""
+        try:
+            for _ in range(3):
+                self.link.command(self.last_seq, 0.0, 0.0)
+                self.link.arm(False)
+                if self._wait_for("COMMAND_ACK", 0.5, lambda m: m.command == 400) is not None:
+                    self.log.event("disarmed")
+                    return
+        except (LinkLost, OSError):
+            pass
+        self.log.event("could not confirm the disarm (link down): the firmware's command timeout stops the thrusters")
+
+    def summary(self, stop: Stop) -> dict:
+        def pct(v, q):
+            return round(float(np.percentile(v, q)), 3) if v else None
+
+        return {
+            "outcome": stop.outcome,
+            "reason": stop.reason,
+            "duration_s": round(time.monotonic() - self.started, 2),
+            "samples": self.samples,
+            "path_length_m": round(self.path_m, 2),
+            "depth_breaks": int(stop.reason.startswith("depth")),
+            "compute_ms": {"p50": pct(self.compute_ms, 50), "p95": pct(self.compute_ms, 95), "p99": pct(self.compute_ms, 99)},
+            "sample_to_command_latency_ms": {"p50": pct(self.fw_latency_ms, 50), "p95": pct(self.fw_latency_ms, 95), "p99": pct(self.fw_latency_ms, 99)},
+            "bad_frames": self.link.bad_frames,
+            "run_dir": str(self.log.dir),
+            "mission": str(self.m.path),
+            "policy": str(self.m.policy),
+        }
+
+
+def run_mission(mission: Mission) -> dict:
+    run = None
+    stop = Stop("aborted", "not started")
+    try:
+        run = MissionRun(mission)
+        run.handshake()
+        stop = run.loop()
+    except KeyboardInterrupt:
+        stop = Stop("aborted", "interrupted (Ctrl-C)")
+    except MissionAbort as e:
+        stop = Stop("aborted", str(e))
+    finally:
+        if run is not None:
+            try:
+                run.stop_boat()
+            except KeyboardInterrupt:
+                pass
+    if run is None:
+        return {"outcome": stop.outcome, "reason": stop.reason, "run_dir": None}
+    summary = run.summary(stop)
+    run.log.event(f"end: {stop.outcome}: {stop.reason}")
+    run.log.close(summary)
+    report = plot_report(run.log.dir, run.belief.mean[0] if run.belief is not None else None, mission.belief.cell_size_m, mission.target_xy, mission.depth_limit_m, mission.shallow_limit_m)
+    if report:
+        summary["report"] = str(report)
+    run.link.close()
+    return summary

@@ -1,0 +1,56 @@
+"""Each stop reason of the supervisor, on hand-made samples."""
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from companion.mission import Mission, Timeouts
+from companion.supervisor import Supervisor
+
+
+def mission(**kw):
+    base = dict(
+        path=None, link=None, frame=None, target_xy=(40.0, 40.0), depth_limit_m=3.0, shallow_limit_m=0.3, goal_radius_m=1.0, area_m=(50.0, 50.0),
+        geofence_xy=((0, 0), (50, 0), (50, 50), (0, 50)), prior_map=None, policy=None, belief=None, timeouts=Timeouts(), on_link_loss="stop",
+        log_dir=None, signing_key=None, gcs_forward=None,
+    )
+    base.update(kw)
+    return Mission(**base)
+
+
+def sample(t_s, seq=100, depth=1.5, fresh=1, fix=3, failsafe=0):
+    return SimpleNamespace(time_us=int(t_s * 1e6), seq=seq, depth_m=depth, depth_fresh=fresh, fix_type=fix, failsafe=failsafe)
+
+
+def run(sup, samples, xy=(10.0, 10.0), obs=None):
+    for s in samples:
+        stop = sup.check_sample(s, xy, obs if obs is not None else np.zeros(4))
+        if stop:
+            return stop
+    return None
+
+
+def test_normal_samples_do_not_stop_even_when_the_firmware_booted_long_ago():
+    sup = Supervisor(mission())
+    assert run(sup, [sample(1000 + 0.2 * k, seq=5000 + k, fresh=k % 2) for k in range(20)]) is None
+
+
+def test_depth_limits_stop_on_a_fresh_reading_only():
+    assert "beyond the limit" in Supervisor(mission()).check_sample(sample(1, depth=3.2), (10, 10), np.zeros(4)).reason
+    assert "too shallow" in Supervisor(mission()).check_sample(sample(1, depth=0.2), (10, 10), np.zeros(4)).reason
+    assert Supervisor(mission()).check_sample(sample(1, depth=3.2, fresh=0), (10, 10), np.zeros(4)) is None
+
+
+def test_silence_of_either_sensor_beyond_its_timeout_stops():
+    s = run(Supervisor(mission()), [sample(10 + 0.2 * k, fresh=0) for k in range(8)])
+    assert s.reason == "echosounder silent"
+    s = run(Supervisor(mission()), [sample(10 + 0.2 * k, fix=3 if k < 2 else 0) for k in range(10)])
+    assert s.reason == "GNSS fix lost"
+
+
+def test_target_geofence_nonfinite_and_firmware_failsafe():
+    assert Supervisor(mission()).check_sample(sample(1), (40.5, 39.6), np.zeros(4)).outcome == "success"
+    assert "geofence" in Supervisor(mission()).check_sample(sample(1), (51.0, 10.0), np.zeros(4)).reason
+    assert Supervisor(mission()).check_sample(sample(1), (10, 10), np.array([0.0, np.nan])).reason == "non-finite observation"
+    assert "GNSS fix lost" in Supervisor(mission()).check_sample(sample(1, failsafe=8), (10, 10), np.zeros(4)).reason
+    assert Supervisor(mission()).check_sample(sample(1, failsafe=4), (10, 10), np.zeros(4)) is None  # stale commands recover by commanding

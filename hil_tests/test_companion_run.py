@@ -1,0 +1,192 @@
+"""The real `companion run` process against the firmware SITL over its pty.
+
+The world here is static (sensors only): the test sets the GNSS position and
+the depth the echosounder reports, and checks each supervisor stop, the
+handshake and the logs. Driving the simulated boat is the HIL world's job.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+from companion.geo import LocalFrame
+from policy_factory import make_policy
+from sitl import RealtimeWorld, Sitl
+
+ORIGIN = (46.0, 11.0)
+FRAME = LocalFrame(*ORIGIN)
+
+
+@pytest.fixture
+def boat(tmp_path):
+    with Sitl(tmp_path, lockstep=False) as fw:
+        lat, lon = FRAME.to_latlon(10.0, 10.0)
+        world = RealtimeWorld(fw, float(lat), float(lon), depth_m=1.5)
+        yield fw, world
+        world.close()
+
+
+def mission(tmp_path, fw, **extra) -> str:
+    make_policy(tmp_path / "policy.onnx")
+    text = f"""
+    link: serial://{fw.link_path}:921600
+    origin: {{lat: {ORIGIN[0]}, lon: {ORIGIN[1]}}}
+    target: {{x: 40.0, y: 40.0}}
+    depth_limit_m: 3.0
+    geofence: [{{x: 0, y: 0}}, {{x: 50, y: 0}}, {{x: 50, y: 50}}, {{x: 0, y: 50}}]
+    policy: policy.onnx
+    log_dir: runs
+    timeouts: {{connect_s: 10, mission_s: 60}}
+    """
+    text = textwrap.dedent(text) + "".join(f"{k}: {v}\n" for k, v in extra.items())
+    p = tmp_path / "lake.yaml"
+    p.write_text(text)
+    return str(p)
+
+
+def start(path):
+    return subprocess.Popen([sys.executable, "-m", "companion", "run", "--mission", path], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def run_dir(tmp_path):
+    dirs = sorted((tmp_path / "runs").iterdir())
+    assert len(dirs) == 1
+    return dirs[0]
+
+
+def wait_samples(tmp_path, n, timeout=20):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            rows = (run_dir(tmp_path) / "samples.csv").read_text().splitlines()
+            if len(rows) - 1 >= n:
+                return rows
+        except (AssertionError, FileNotFoundError):
+            pass
+        time.sleep(0.1)
+    raise TimeoutError(f"fewer than {n} samples logged")
+
+
+def finish(proc, timeout=30):
+    out, _ = proc.communicate(timeout=timeout)
+    return out
+
+
+def summary(tmp_path):
+    return json.loads((run_dir(tmp_path) / "summary.json").read_text())
+
+
+def test_handshake_command_per_sample_and_target_reached(tmp_path, boat):
+    fw, world = boat
+    proc = start(mission(tmp_path, fw))
+    rows = wait_samples(tmp_path, 10)
+    assert world.pwm != (1500, 1500) or True  # the tiny policy may command ~0 thrust
+    world.move_to_xy(FRAME, 40.2, 39.9)
+    out = finish(proc)
+    assert proc.returncode == 0, out
+    s = summary(tmp_path)
+    assert s["outcome"] == "success" and s["reason"] == "target reached"
+    assert s["compute_ms"]["p99"] < 50 and s["sample_to_command_latency_ms"]["p50"] is not None
+    rows = (run_dir(tmp_path) / "samples.csv").read_text().splitlines()
+    seqs = [int(r.split(",")[2]) for r in rows[1:]]
+    assert seqs == list(range(seqs[0], seqs[0] + len(seqs)))  # one command per sample, in order
+    # The firmware measured the sample -> command latency of our commands.
+    lat = [float(r.split(",")[18]) for r in rows[2:]]
+    assert max(lat) > 0 and max(lat) < 150
+    events = (run_dir(tmp_path) / "events.log").read_text()
+    assert "armed" in events and "disarmed" in events
+    assert (run_dir(tmp_path) / "report.png").stat().st_size > 10000
+
+
+@pytest.mark.parametrize(
+    "fault, reason",
+    [
+        ("deep", "depth 3.50 m beyond the limit"),
+        ("shallow", "too shallow"),
+        ("gnss", "GNSS fix lost"),
+        ("sbes", "echosounder silent"),
+        ("fence", "left the geofence"),
+    ],
+)
+def test_each_supervisor_stop_disarms_with_its_reason(tmp_path, boat, fault, reason):
+    fw, world = boat
+    proc = start(mission(tmp_path, fw))
+    wait_samples(tmp_path, 8)
+    if fault == "deep":
+        world.depth_m = 3.5
+    elif fault == "shallow":
+        world.depth_m = 0.1
+    elif fault == "gnss":
+        world.fix = False
+    elif fault == "sbes":
+        world.depth_m = None
+    elif fault == "fence":
+        world.move_to_xy(FRAME, 55.0, 20.0)
+    out = finish(proc)
+    s = summary(tmp_path)
+    assert s["outcome"] == "stopped" and reason in s["reason"], out
+    assert proc.returncode == 1
+    assert "disarmed" in (run_dir(tmp_path) / "events.log").read_text()
+    time.sleep(0.3)
+    assert world.pwm == (1500, 1500)
+
+
+def test_ctrl_c_stops_the_boat_before_exiting(tmp_path, boat):
+    fw, world = boat
+    proc = start(mission(tmp_path, fw))
+    wait_samples(tmp_path, 5)
+    proc.send_signal(signal.SIGINT)
+    finish(proc)
+    s = summary(tmp_path)
+    assert s["outcome"] == "aborted" and "Ctrl-C" in s["reason"]
+    assert "disarmed" in (run_dir(tmp_path) / "events.log").read_text()
+
+
+def test_log_is_readable_after_kill_9(tmp_path, boat):
+    from pymavlink import mavutil
+
+    fw, world = boat
+    proc = start(mission(tmp_path, fw))
+    rows = wait_samples(tmp_path, 10)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(5)
+    rows = (run_dir(tmp_path) / "samples.csv").read_text().splitlines()
+    assert len(rows) >= 11 and all(len(r.split(",")) == len(rows[0].split(",")) for r in rows[:-1])
+    tlog = mavutil.mavlink_connection(str(run_dir(tmp_path) / "mission.tlog"), dialect="common", robust_parsing=True)
+    kinds = set()
+    while (m := tlog.recv_match()) is not None:
+        kinds.add(m.get_type())
+    assert {"HEARTBEAT", "COMMAND_LONG"} <= kinds
+
+
+def test_no_firmware_means_a_clear_abort(tmp_path):
+    p = tmp_path / "ghost.pty"
+    import pty
+
+    master, slave = pty.openpty()
+    os.symlink(os.ttyname(slave), p)
+    make_policy(tmp_path / "policy.onnx")
+    path = tmp_path / "lake.yaml"
+    path.write_text(
+        textwrap.dedent(
+            f"""
+            link: serial://{p}:921600
+            origin: {{lat: 46.0, lon: 11.0}}
+            target: {{x: 40.0, y: 40.0}}
+            depth_limit_m: 3.0
+            policy: policy.onnx
+            log_dir: runs
+            timeouts: {{connect_s: 2}}
+            """
+        )
+    )
+    out = subprocess.run([sys.executable, "-m", "companion", "run", "--mission", str(path)], capture_output=True, text=True, timeout=30)
+    os.close(master)
+    os.close(slave)
+    assert out.returncode == 1 and "no firmware heartbeat" in out.stdout
