@@ -13,6 +13,7 @@ import sys
 import textwrap
 import time
 
+import numpy as np
 import pytest
 
 from companion.geo import LocalFrame
@@ -102,6 +103,18 @@ def test_handshake_command_per_sample_and_target_reached(tmp_path, boat):
     events = (run_dir(tmp_path) / "events.log").read_text()
     assert "armed" in events and "disarmed" in events
     assert (run_dir(tmp_path) / "report.png").stat().st_size > 10000
+    # Replay re-runs belief and policy on the log and gets the actions that were sent.
+    from companion.offline import replay, survey
+
+    r = replay(run_dir(tmp_path))
+    assert r["samples"] == len(seqs) and r["max_action_difference"] < 1e-5
+    # The survey is a map in the project's format.
+    from training.maps import load_map
+
+    sv = survey(run_dir(tmp_path), tmp_path / "survey.npz")
+    m = load_map(tmp_path / "survey.npz")
+    assert sv["readings"] > 5 and m.resolution_m == 1.0 and m.origin_lat == pytest.approx(46.0)
+    assert float(np.nanmean(m.depth)) == pytest.approx(1.5, abs=0.1)  # the lake the echosounder saw
 
 
 @pytest.mark.parametrize(

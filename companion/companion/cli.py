@@ -2,6 +2,9 @@
 
     companion check lake.yaml          validate a mission: exit 0, or 2 with one line per problem
     companion run --mission lake.yaml  run it
+    companion replay RUN_DIR           re-run belief and policy on a run's log
+    companion survey RUN_DIR --out map.npz   the bathymetry the boat built
+    companion bench --policy P.onnx    per-sample compute and memory
 """
 
 from __future__ import annotations
@@ -38,6 +41,38 @@ def cmd_run(a) -> int:
     return 0 if summary["outcome"] == "success" else 1
 
 
+def cmd_replay(a) -> int:
+    import json
+
+    from .offline import replay
+
+    print(json.dumps(replay(a.run_dir, a.policy), indent=2))
+    return 0
+
+
+def cmd_survey(a) -> int:
+    import json
+
+    from .offline import survey
+
+    print(json.dumps(survey(a.run_dir, a.out, a.min_confidence), indent=2))
+    return 0
+
+
+def cmd_bench(a) -> int:
+    import json
+    from pathlib import Path
+
+    from .offline import bench
+
+    res = bench(a.policy, samples=a.samples)
+    text = json.dumps(res, indent=2)
+    print(text)
+    if a.json:
+        Path(a.json).write_text(text + "\n")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="companion", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
@@ -47,12 +82,30 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run a mission")
     r.add_argument("--mission", required=True)
     r.set_defaults(func=cmd_run)
+    rp = sub.add_parser("replay", help="re-run belief and policy on a run's log")
+    rp.add_argument("run_dir")
+    rp.add_argument("--policy", help="another ONNX policy to compare (default: the one that flew)")
+    rp.set_defaults(func=cmd_replay)
+    sv = sub.add_parser("survey", help="export the bathymetric map a run built (mean, variance, confidence) + PNG")
+    sv.add_argument("run_dir")
+    sv.add_argument("--out", required=True, help="the .npz to write (the project's map format)")
+    sv.add_argument("--min-confidence", type=float, default=0.05, help="cells below this confidence are unknown (NaN)")
+    sv.set_defaults(func=cmd_survey)
+    b = sub.add_parser("bench", help="per-sample compute (belief + observation + ONNX) and peak memory")
+    b.add_argument("--policy", default="models/default.onnx")
+    b.add_argument("--samples", type=int, default=3000)
+    b.add_argument("--json")
+    b.set_defaults(func=cmd_bench)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except (FileNotFoundError, ValueError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -17,10 +17,9 @@ from collections import deque
 
 import numpy as np
 
-from .belief import GPBelief
 from .link import Link, LinkLost, open_transport
 from .mission import Mission
-from .observation import FrameStack, ObservationConfig, build_frame
+from .pilot import Pilot
 from .policy import OnnxPolicy
 from .runlog import RunLog, plot_report
 from .supervisor import Stop, Supervisor
@@ -35,28 +34,15 @@ class MissionAbort(RuntimeError):
 class MissionRun:
     def __init__(self, mission: Mission):
         self.m = mission
-        self.policy = OnnxPolicy(mission.policy)
-        wc = self.policy.world_config or {}
-        self.dt_s = float(wc.get("dt_s", 0.2))
-        self.obs_cfg = ObservationConfig(
-            variant=wc.get("variant", "gp"),
-            n_frames=int(wc.get("n_frames", 4)),
-            probe_distance_m=float(wc.get("probe_distance_m", 2.0)),
-            depth_limit_m=mission.depth_limit_m,
-        )
-        cs = mission.belief.cell_size_m
-        shape = (int(math.ceil(mission.area_m[1] / cs)), int(math.ceil(mission.area_m[0] / cs)))
-        self.belief = GPBelief(mission.belief, shape, n=1) if self.obs_cfg.spec.gradients == "belief" else None
-        self.frames = FrameStack(self.obs_cfg, 1)
+        self.pilot = Pilot(OnnxPolicy(mission.policy), mission.belief, mission.area_m, mission.depth_limit_m, mission.target_xy)
+        self.dt_s = self.pilot.dt_s
+        self.obs_cfg = self.pilot.obs_cfg
         self.log = RunLog(mission.log_dir, self.obs_cfg.feature_names, self.obs_cfg.n_frames)
+        save_settings(self.log.dir, mission)
         forward = open_transport(mission.gcs_forward) if mission.gcs_forward else None
         self.supervisor = Supervisor(mission)
         self.link = self._connect(forward)
         self.fixes: deque = deque(maxlen=8)  # (fix_time_us, x, y)
-        self.heading = 0.0
-        self.prev: dict | None = None  # previous sample's speed, heading, yaw rate, time
-        self.prev_action = np.zeros((1, 2))
-        self.depth = float("nan")
         self.samples = 0
         self.compute_ms: list[float] = []
         self.fw_latency_ms: list[float] = []
@@ -179,46 +165,23 @@ class MissionRun:
         x, y = (float(v) for v in m.frame.to_xy(s.lat * 1e-7, s.lon * 1e-7))
         if s.fix_type >= 2 and (not self.fixes or self.fixes[-1][0] != s.fix_time_us):
             self.fixes.append((int(s.fix_time_us), x, y))
-        if s.speed_mps > 0.15:  # no compass: heading is the GNSS course while moving
-            self.heading = math.radians(90.0 - s.course_deg)
-        dt = self.dt_s
-        yaw_rate = 0.0
-        surge_accel = yaw_accel = 0.0
-        if self.prev is not None:
-            dt = max((s.time_us - self.prev["time_us"]) * 1e-6, 1e-3)
-            yaw_rate = (self.heading - self.prev["heading"] + math.pi) % (2 * math.pi) - math.pi
-            yaw_rate /= dt
-            surge_accel = (s.speed_mps - self.prev["speed"]) / dt
-            yaw_accel = (yaw_rate - self.prev["yaw_rate"]) / dt
+        reading = None
         reading_xy = (float("nan"), float("nan"))
         if s.depth_fresh and math.isfinite(s.depth_m):
-            self.depth = float(s.depth_m)
             reading_xy = self._position_at(int(s.depth_time_us))
-            if self.belief is not None:
-                self.belief.update(np.array([reading_xy]), np.array([self.depth]))
+            reading = (reading_xy[0], reading_xy[1], float(s.depth_m))
         if self.last_xy is not None and s.fix_type >= 2:
             self.path_m += math.hypot(x - self.last_xy[0], y - self.last_xy[1])
         if s.fix_type >= 2:
             self.last_xy = (x, y)
-        frame = build_frame(
-            self.obs_cfg,
-            xy=np.array([[x, y]]),
-            heading_rad=np.array([self.heading]),
-            target_xy=np.array([m.target_xy]),
-            surge_accel=np.array([surge_accel]),
-            yaw_accel=np.array([yaw_accel]),
-            prev_action=self.prev_action,
-            depth_m=np.array([self.depth if math.isfinite(self.depth) else m.depth_limit_m / 2]),
-            belief=self.belief,
-        )
-        obs = (self.frames.reset(frame) if self.prev is None else self.frames.push(frame))[0]
-        self.prev = {"time_us": s.time_us, "heading": self.heading, "speed": s.speed_mps, "yaw_rate": yaw_rate}
+        step = self.pilot.step(int(s.time_us), (x, y), float(s.speed_mps), float(s.course_deg), reading)
+        obs = step.obs
         stop = self.supervisor.check_sample(s, (x, y), obs)
         action = np.zeros(2)
         if stop is None:
-            action = np.clip(self.policy(obs[None])[0], -1.0, 1.0)
+            action = step.action
             self.link.command(s.seq, action[0], action[1])
-            self.prev_action = action[None].astype(np.float64)
+            self.pilot.commit(action)
         compute_ms = (time.perf_counter() - t0) * 1e3
         self.compute_ms.append(compute_ms)
         if s.command_latency_us:
@@ -231,18 +194,18 @@ class MissionRun:
                 "seq": s.seq,
                 "lat": s.lat,
                 "lon": s.lon,
-                "x_m": f"{x:.3f}",
-                "y_m": f"{y:.3f}",
-                "heading_rad": f"{self.heading:.4f}",
-                "speed_mps": f"{s.speed_mps:.3f}",
+                "x_m": f"{x:.6f}",
+                "y_m": f"{y:.6f}",
+                "heading_rad": repr(step.heading_rad),
+                "speed_mps": repr(float(s.speed_mps)),
                 "fix_type": s.fix_type,
-                "depth_m": f"{s.depth_m:.3f}",
+                "depth_m": repr(float(s.depth_m)),
                 "depth_fresh": s.depth_fresh,
-                "reading_x_m": f"{reading_xy[0]:.3f}",
-                "reading_y_m": f"{reading_xy[1]:.3f}",
+                "reading_x_m": repr(float(reading_xy[0])),
+                "reading_y_m": repr(float(reading_xy[1])),
                 "failsafe": s.failsafe,
-                "action_u": f"{action[0]:.4f}",
-                "action_w": f"{action[1]:.4f}",
+                "action_u": repr(float(action[0])),
+                "action_w": repr(float(action[1])),
                 "compute_ms": f"{compute_ms:.3f}",
                 "fw_command_latency_ms": f"{s.command_latency_us / 1e3:.2f}",
             },
@@ -296,6 +259,25 @@ class MissionRun:
         }
 
 
+def save_settings(run_dir, m: Mission) -> None:
+    """What replay and survey need, resolved: the run directory stands alone."""
+    import dataclasses
+    import json
+    import shutil
+
+    shutil.copy(m.path, run_dir / "mission.yaml")
+    shutil.copy(m.policy, run_dir / "policy.onnx")
+    settings = {
+        "origin": {"lat": m.frame.origin_lat, "lon": m.frame.origin_lon},
+        "target_xy": list(m.target_xy),
+        "area_m": list(m.area_m),
+        "depth_limit_m": m.depth_limit_m,
+        "shallow_limit_m": m.shallow_limit_m,
+        "belief": dataclasses.asdict(m.belief),
+    }
+    (run_dir / "settings.json").write_text(json.dumps(settings, indent=2) + "\n")
+
+
 def run_mission(mission: Mission) -> dict:
     run = None
     stop = Stop("aborted", "not started")
@@ -318,7 +300,8 @@ def run_mission(mission: Mission) -> dict:
     summary = run.summary(stop)
     run.log.event(f"end: {stop.outcome}: {stop.reason}")
     run.log.close(summary)
-    report = plot_report(run.log.dir, run.belief.mean[0] if run.belief is not None else None, mission.belief.cell_size_m, mission.target_xy, mission.depth_limit_m, mission.shallow_limit_m)
+    belief = run.pilot.belief
+    report = plot_report(run.log.dir, belief.mean[0] if belief is not None else None, mission.belief.cell_size_m, mission.target_xy, mission.depth_limit_m, mission.shallow_limit_m)
     if report:
         summary["report"] = str(report)
     run.link.close()

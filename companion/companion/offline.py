@@ -1,0 +1,137 @@
+"""Work on a finished run: ``companion replay RUN_DIR`` and ``companion survey RUN_DIR``,
+and the compute benchmark ``companion bench``."""
+
+from __future__ import annotations
+
+import json
+import math
+import resource
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .belief import BeliefConfig, GPBelief
+from .pilot import Pilot
+from .policy import OnnxPolicy
+from .runlog import read_samples
+
+
+def _settings(run_dir: Path) -> dict:
+    p = Path(run_dir) / "settings.json"
+    if not p.is_file():
+        raise FileNotFoundError(f"{run_dir}: not a run directory (no settings.json)")
+    return json.loads(p.read_text())
+
+
+def _reading(r: dict):
+    if r["depth_fresh"] != "1":
+        return None
+    return (float(r["reading_x_m"]), float(r["reading_y_m"]), float(r["depth_m"]))
+
+
+def replay(run_dir: str | Path, policy: str | Path | None = None) -> dict:
+    """Re-run belief and policy on the logged samples; compare with the logged actions."""
+    run_dir = Path(run_dir)
+    st = _settings(run_dir)
+    pol = OnnxPolicy(policy or run_dir / "policy.onnx")
+    pilot = Pilot(pol, BeliefConfig(**st["belief"]), tuple(st["area_m"]), st["depth_limit_m"], tuple(st["target_xy"]))
+    rows = read_samples(run_dir)
+    if not rows:
+        raise ValueError(f"{run_dir}: samples.csv holds no samples")
+    diffs = []
+    out = run_dir / ("replay.csv" if policy is None else "replay_other_policy.csv")
+    with open(out, "w") as f:
+        f.write("seq,logged_u,logged_w,replayed_u,replayed_w\n")
+        for r in rows:
+            step = pilot.step(int(r["time_us"]), (float(r["x_m"]), float(r["y_m"])), float(r["speed_mps"]), _course(r), _reading(r))
+            logged = np.array([float(r["action_u"]), float(r["action_w"])])
+            pilot.commit(logged)  # the boat acted on what was sent
+            if logged.any():  # rows with a stop have no command
+                diffs.append(float(np.abs(step.action - logged).max()))
+            f.write(f"{r['seq']},{logged[0]:.4f},{logged[1]:.4f},{step.action[0]:.4f},{step.action[1]:.4f}\n")
+    return {"samples": len(rows), "max_action_difference": max(diffs) if diffs else 0.0, "replay_csv": str(out)}
+
+
+def _course(r: dict) -> float:
+    """The course the pilot saw: rebuilt from the logged heading (heading = 90 deg - course)."""
+    return 90.0 - math.degrees(float(r["heading_rad"]))
+
+
+def survey(run_dir: str | Path, out: str | Path, min_confidence: float = 0.05) -> dict:
+    """The bathymetry the boat built, as a map file (mean where confidence >= min_confidence, else NaN)."""
+    run_dir, out = Path(run_dir), Path(out)
+    st = _settings(run_dir)
+    cfg = BeliefConfig(**st["belief"])
+    cs = cfg.cell_size_m
+    w, h = st["area_m"]
+    belief = GPBelief(cfg, (int(math.ceil(h / cs)), int(math.ceil(w / cs))), n=1)
+    readings = 0
+    for r in read_samples(run_dir):
+        rd = _reading(r)
+        if rd is not None and math.isfinite(rd[0]):
+            belief.update(np.array([rd[:2]]), np.array([rd[2]]))
+            readings += 1
+    if readings == 0:
+        raise ValueError(f"{run_dir}: no depth readings to build a map from")
+    conf = belief.confidence[0]
+    depth = np.where(conf >= min_confidence, belief.mean[0], np.nan).astype(np.float32)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(
+        out, depth=depth, resolution_m=np.float64(cs), origin_lat=np.float64(st["origin"]["lat"]), origin_lon=np.float64(st["origin"]["lon"]),
+        name=np.str_(f"survey of {run_dir.name}"), mean=belief.mean[0], var=belief.var[0], confidence=conf,
+    )
+    png = _survey_png(out, belief, st)
+    return {"readings": readings, "map": str(out), "png": png, "covered_cells": int((conf >= min_confidence).sum())}
+
+
+def _survey_png(out: Path, belief: GPBelief, st: dict) -> str | None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    h, w = belief.shape
+    cs = belief.cfg.cell_size_m
+    ext = (0, w * cs, 0, h * cs)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5), dpi=100)
+    L = st["depth_limit_m"]
+    for ax, img, title, kw in (
+        (axes[0], belief.mean[0], "mean depth (m)", dict(cmap="Blues", vmin=0, vmax=2 * L)),
+        (axes[1], belief.var[0], "variance (m^2)", dict(cmap="magma")),
+        (axes[2], belief.confidence[0], "confidence proxy", dict(cmap="viridis", vmin=0, vmax=1)),
+    ):
+        im = ax.imshow(img, origin="lower", extent=ext, **kw)
+        ax.set_title(title)
+        fig.colorbar(im, ax=ax, shrink=0.8)
+    fig.tight_layout()
+    png = out.with_suffix(".png")
+    fig.savefig(png)
+    plt.close(fig)
+    return str(png)
+
+
+def bench(policy: str | Path, samples: int = 3000, belief_cfg: BeliefConfig | None = None, seed: int = 0) -> dict:
+    """Per-sample compute (belief + observation + ONNX) on a synthetic survey track."""
+    pol = OnnxPolicy(policy)
+    pilot = Pilot(pol, belief_cfg or BeliefConfig(), (50.0, 50.0), 3.0, (40.0, 40.0))
+    rng = np.random.default_rng(seed)
+    times = []
+    for k in range(samples):
+        a = 0.02 * k
+        xy = (25 + 15 * math.cos(a), 25 + 15 * math.sin(a))
+        reading = (xy[0], xy[1], 1.5 + 0.5 * math.sin(3 * a) + rng.normal(0, 0.02))
+        t0 = time.perf_counter()
+        step = pilot.step(k * 200_000, xy, 0.8, (math.degrees(-a) % 360), reading)
+        pilot.commit(step.action)
+        times.append((time.perf_counter() - t0) * 1e3)
+    t = np.array(times[50:])  # after warm-up
+    return {
+        "samples": samples,
+        "policy": str(policy),
+        "obs_size": pol.obs_size,
+        "per_sample_ms": {"p50": round(float(np.percentile(t, 50)), 4), "p99": round(float(np.percentile(t, 99)), 4), "max": round(float(t.max()), 4)},
+        "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1),
+    }

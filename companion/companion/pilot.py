@@ -1,0 +1,83 @@
+"""Per-sample compute on the boat: belief update, observation, policy.
+
+One implementation used by ``companion run`` (live samples), ``companion
+replay`` (a run's log) and ``companion bench`` (timing), so what is replayed
+or measured is what flew.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .belief import BeliefConfig, GPBelief
+from .observation import FrameStack, ObservationConfig, build_frame
+from .policy import OnnxPolicy
+
+MOVING_MPS = 0.15  # below this the GNSS course is noise: keep the last heading
+
+
+@dataclass
+class PilotStep:
+    obs: np.ndarray  # (obs_size,) float32
+    action: np.ndarray  # (2,) in [-1, 1]
+    heading_rad: float
+
+
+class Pilot:
+    def __init__(self, policy: OnnxPolicy, belief_cfg: BeliefConfig, area_m: tuple[float, float], depth_limit_m: float, target_xy: tuple[float, float]):
+        wc = policy.world_config or {}
+        self.policy = policy
+        self.dt_s = float(wc.get("dt_s", 0.2))
+        self.obs_cfg = ObservationConfig(
+            variant=wc.get("variant", "gp"),
+            n_frames=int(wc.get("n_frames", 4)),
+            probe_distance_m=float(wc.get("probe_distance_m", 2.0)),
+            depth_limit_m=depth_limit_m,
+        )
+        cs = belief_cfg.cell_size_m
+        shape = (int(math.ceil(area_m[1] / cs)), int(math.ceil(area_m[0] / cs)))
+        self.belief = GPBelief(belief_cfg, shape, n=1) if self.obs_cfg.spec.gradients == "belief" else None
+        self.frames = FrameStack(self.obs_cfg, 1)
+        self.target = np.array([target_xy], dtype=np.float64)
+        self.heading = 0.0
+        self.depth = depth_limit_m / 2  # until the first reading
+        self.prev: tuple[int, float, float, float] | None = None  # time_us, speed, heading, yaw rate
+        self.prev_action = np.zeros((1, 2))
+
+    def step(self, time_us: int, xy: tuple[float, float], speed_mps: float, course_deg: float, reading: tuple[float, float, float] | None) -> PilotStep:
+        """One sample: `reading` is (x, y, depth) of a fresh echosounder reading, or None."""
+        if speed_mps > MOVING_MPS:  # no compass: heading is the GNSS course while moving
+            self.heading = math.radians(90.0 - course_deg)
+        surge_accel = yaw_accel = yaw_rate = 0.0
+        if self.prev is not None:
+            t0, v0, h0, r0 = self.prev
+            dt = max((time_us - t0) * 1e-6, 1e-3)
+            yaw_rate = ((self.heading - h0 + math.pi) % (2 * math.pi) - math.pi) / dt
+            surge_accel = (speed_mps - v0) / dt
+            yaw_accel = (yaw_rate - r0) / dt
+        if reading is not None and math.isfinite(reading[2]):
+            self.depth = float(reading[2])
+            if self.belief is not None and math.isfinite(reading[0]):
+                self.belief.update(np.array([reading[:2]]), np.array([self.depth]))
+        frame = build_frame(
+            self.obs_cfg,
+            xy=np.array([xy], dtype=np.float64),
+            heading_rad=np.array([self.heading]),
+            target_xy=self.target,
+            surge_accel=np.array([surge_accel]),
+            yaw_accel=np.array([yaw_accel]),
+            prev_action=self.prev_action,
+            depth_m=np.array([self.depth]),
+            belief=self.belief,
+        )
+        obs = (self.frames.reset(frame) if self.prev is None else self.frames.push(frame))[0]
+        self.prev = (time_us, speed_mps, self.heading, yaw_rate)
+        action = np.clip(self.policy(obs[None])[0], -1.0, 1.0) if np.isfinite(obs).all() else np.zeros(2)
+        return PilotStep(obs, action, self.heading)
+
+    def commit(self, action: np.ndarray) -> None:
+        """The action actually sent (it is the next observation's previous action)."""
+        self.prev_action = np.asarray(action, dtype=np.float64).reshape(1, 2)
