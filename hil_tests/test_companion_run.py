@@ -203,3 +203,53 @@ def test_no_firmware_means_a_clear_abort(tmp_path):
     os.close(master)
     os.close(slave)
     assert out.returncode == 1 and "no firmware heartbeat" in out.stdout
+
+
+def test_serial_line_drops_and_comes_back_the_mission_resumes_and_the_log_is_whole(tmp_path, boat):
+    fw, world = boat
+    proc = start(mission(tmp_path, fw, on_link_loss="reconnect"))
+    before = len(wait_samples(tmp_path, 8)) - 1
+    fw.proc.send_signal(signal.SIGUSR1)  # unplug; the port is back under the same path after 1 s
+    wait_samples(tmp_path, before + 12, timeout=30)
+    world.move_to_xy(FRAME, 40.0, 40.0)
+    finish(proc)
+    s = summary(tmp_path)
+    assert s["outcome"] == "success", s
+    events = (run_dir(tmp_path) / "events.log").read_text()
+    assert "link lost" in events and "link back; resuming" in events
+    rows = (run_dir(tmp_path) / "samples.csv").read_text().splitlines()[1:]
+    seqs = [int(r.split(",")[2]) for r in rows]
+    assert seqs == sorted(seqs) and len(set(seqs)) == len(seqs)  # nothing lost or repeated in the log
+
+
+def test_link_loss_stops_when_the_mission_says_so(tmp_path, boat):
+    fw, world = boat
+    proc = start(mission(tmp_path, fw, on_link_loss="stop"))
+    wait_samples(tmp_path, 6)
+    fw.proc.send_signal(signal.SIGUSR1)
+    finish(proc)
+    s = summary(tmp_path)
+    assert s["outcome"] == "aborted" and "link lost" in s["reason"]
+
+
+def test_signed_mission_against_signing_firmware(tmp_path):
+    from companion.vectors import SIGNING_KEY
+
+    with Sitl(tmp_path, signing_key_hex=SIGNING_KEY.hex(), lockstep=False) as fw:
+        lat, lon = FRAME.to_latlon(10.0, 10.0)
+        world = RealtimeWorld(fw, float(lat), float(lon), depth_m=1.5)
+        try:
+            (tmp_path / "boat.key").write_text(SIGNING_KEY.hex() + "\n")
+            proc = start(mission(tmp_path, fw, signing_key="boat.key"))
+            wait_samples(tmp_path, 6)
+            world.move_to_xy(FRAME, 40.0, 40.0)
+            finish(proc)
+            assert summary(tmp_path)["outcome"] == "success"
+            # and without the key, the firmware ignores us: no arming
+            (tmp_path / "runs2").mkdir()
+            text = (tmp_path / "lake.yaml").read_text().replace("signing_key: boat.key\n", "").replace("log_dir: runs", "log_dir: runs2")
+            (tmp_path / "unsigned.yaml").write_text(text.replace("connect_s: 10", "connect_s: 3"))
+            out = subprocess.run([sys.executable, "-m", "companion", "run", "--mission", str(tmp_path / "unsigned.yaml")], capture_output=True, text=True, timeout=60)
+            assert out.returncode == 1 and any(w in out.stdout for w in ("does not answer", "arming refused", "no firmware heartbeat")), out.stdout
+        finally:
+            world.close()

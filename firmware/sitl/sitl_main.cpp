@@ -17,6 +17,8 @@
 //   'Q' + bytes                                       (bytes to the echosounder: ping requests)
 //   'A' + u64 time_us                                 (lockstep: done up to this time)
 // Without --lockstep, time is CLOCK_MONOTONIC.
+// SIGUSR1 drops the companion port and re-creates it one second later under the
+// same link path, as a USB serial adapter unplugged and plugged back in does.
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -42,7 +44,9 @@
 namespace {
 
 volatile sig_atomic_t g_stop = 0;
+volatile sig_atomic_t g_replug = 0;
 void on_signal(int) { g_stop = 1; }
+void on_replug(int) { g_replug = 1; }
 
 uint64_t monotonic_us() {
   timespec ts;
@@ -84,6 +88,8 @@ class FileStore : public asv::ParamStore {
 class PosixHal : public asv::Hal {
  public:
   PosixHal(int pty_master, int world_sock, bool lockstep) : pty_(pty_master), sock_(world_sock), lockstep_(lockstep) {}
+  void set_pty(int fd) { pty_ = fd; }
+  int pty() const { return pty_; }
   uint64_t now_us() override { return lockstep_ ? sim_time_us_ : monotonic_us(); }
   size_t companion_read(uint8_t* buf, size_t cap) override {
     const ssize_t n = read(pty_, buf, cap);
@@ -161,6 +167,8 @@ class PosixHal : public asv::Hal {
   bool have_world_ = false;
 };
 
+int g_slave = -1;  // held open so the master never sees a hangup between companion sessions
+
 int open_pty(const char* link) {
   int master, slave;
   char name[256];
@@ -173,6 +181,7 @@ int open_pty(const char* link) {
   // Keep the slave open ourselves so the master never sees a hangup when the
   // companion closes its end (it may reopen it, as with a real serial port).
   fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+  g_slave = slave;
   unlink(link);
   if (symlink(name, link) != 0) {
     perror("symlink");
@@ -247,6 +256,7 @@ int main(int argc, char** argv) {
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
   signal(SIGPIPE, SIG_IGN);
+  signal(SIGUSR1, on_replug);
   const int pty = open_pty(link);
   const int sock = open_world(world_port);
   if (pty < 0 || sock < 0) return 1;
@@ -267,6 +277,24 @@ int main(int argc, char** argv) {
   }
   pollfd fds[2] = {{pty, POLLIN, 0}, {sock, POLLIN, 0}};
   while (!g_stop) {
+    if (g_replug) {
+      g_replug = 0;
+      close(hal.pty());
+      close(g_slave);
+      unlink(link);
+      printf("companion link: unplugged\n");
+      fflush(stdout);
+      const uint64_t back = monotonic_us() + 1000000;
+      while (monotonic_us() < back && !g_stop) {  // the firmware keeps running meanwhile
+        hal.receive_world();
+        vehicle.poll();
+        usleep(1000);
+      }
+      const int fd = open_pty(link);
+      if (fd < 0) return 1;
+      hal.set_pty(fd);
+      fds[0].fd = fd;
+    }
     poll(fds, 2, 1);  // wake on data, or every millisecond
     const bool advanced = hal.receive_world();
     if (lockstep) {

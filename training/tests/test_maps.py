@@ -48,7 +48,7 @@ def test_map_file_round_trip_and_clear_errors(tmp_path):
 
 
 def test_nan_land_in_external_maps_is_treated_as_shore(strip_maps):
-    from conftest import strip_lake
+    from lakes import strip_lake
 
     m = strip_lake()
     m.depth[m.depth <= 0] = np.nan
