@@ -253,3 +253,33 @@ def test_signed_mission_against_signing_firmware(tmp_path):
             assert out.returncode == 1 and any(w in out.stdout for w in ("does not answer", "arming refused", "no firmware heartbeat")), out.stdout
         finally:
             world.close()
+
+
+def test_a_ground_station_on_the_gcs_forward_sees_the_boat(tmp_path, boat):
+    import socket
+
+    from pymavlink.dialects.v20 import common
+
+    fw, world = boat
+    gcs = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    gcs.bind(("127.0.0.1", 0))
+    gcs.settimeout(0.2)
+    port = gcs.getsockname()[1]
+    proc = start(mission(tmp_path, fw, gcs_forward=f"udpout://127.0.0.1:{port}"))
+    mav = common.MAVLink(None)  # a stock GCS: the standard dialect only
+    mav.robust_parsing = True
+    seen = set()
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline and not {"HEARTBEAT", "GLOBAL_POSITION_INT"} <= seen:
+        try:
+            data = gcs.recv(65536)
+        except socket.timeout:
+            continue
+        for m in mav.parse_buffer(data) or []:
+            seen.add(m.get_type())
+            if m.get_type() == "GLOBAL_POSITION_INT":
+                assert abs(m.lat * 1e-7 - world.lat) < 1e-5
+    proc.send_signal(signal.SIGINT)
+    finish(proc)
+    gcs.close()
+    assert {"HEARTBEAT", "GLOBAL_POSITION_INT"} <= seen
