@@ -80,3 +80,21 @@ def test_init_model_fine_tunes_from_another_run(tmp_path, lake_dir):
     assert (tuned / "final_model.zip").exists()
     assert TrainConfig.load(tuned / "config.yaml").init_model == str(first / "final_model.zip")
     assert yaml.safe_load((tuned / "world_config.yaml").read_text())["randomization"]["latency_mean_s"] > 0
+
+
+def test_sweep_runs_the_grid_as_local_processes_and_reports(tmp_path, lake_dir):
+    path = write_config(tmp_path, lake_dir, total=200)
+    cfg = yaml.safe_load(path.read_text())
+    cfg["eval_every_steps"] = 100
+    for variant in ("gp", "no_gp"):
+        c = dict(cfg, world=dict(cfg["world"], variant=variant))
+        (tmp_path / f"{variant}.yaml").write_text(yaml.safe_dump(c))
+    configs = f"{tmp_path / 'gp.yaml'},{tmp_path / 'no_gp.yaml'}"
+    assert cli(["sweep", "--configs", configs, "--seeds", "0,1", "--dry-run"]) == 0
+    rc = cli(["sweep", "--configs", configs, "--seeds", "0", "--parallel", "2", "--logs", str(tmp_path / "logs"), "--runs", str(tmp_path / "runs"), "--report", str(tmp_path / "results")])
+    assert rc == 0
+    runs = sorted(p.name.split("__")[0] for p in (tmp_path / "runs").iterdir())
+    assert runs == ["gp", "no_gp"]
+    md = (tmp_path / "results" / "tables.md").read_text()
+    assert "| Ours (gp) | 1 |" in md and "| w/o GP | 1 |" in md
+    assert cli(["sweep", "--configs", "nonsense", "--seeds", "0", "--dry-run"]) == 2  # "neither a YAML file nor one of ..."

@@ -138,6 +138,25 @@ def cmd_train_lstm(a) -> int:
     return 0
 
 
+def cmd_sweep(a) -> int:
+    from .report import write_report
+    from .sweep import jobs_for, run_local, run_ray
+
+    jobs = jobs_for(a.configs.split(","), [int(x) for x in a.seeds.split(",")], a.total_timesteps)
+    print(f"{len(jobs)} jobs: " + ", ".join(j.name for j in jobs))
+    if a.dry_run:
+        for j in jobs:
+            print(" ".join(j.argv()))
+        return 0
+    results = run_ray(jobs, a.ray, a.cpus_per_job) if a.ray else run_local(jobs, a.parallel, Path(a.logs))
+    failed = [j.name for j, rc, _ in results if rc != 0]
+    if a.report:
+        print(f"wrote {write_report(a.runs, a.report)}")
+    if failed:
+        print(f"failed: {', '.join(failed)}", file=sys.stderr)
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m training", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -230,6 +249,19 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--runs", default="runs/train")
     r.add_argument("--out", default="training/results")
     r.set_defaults(func=cmd_report)
+
+    w = sub.add_parser("sweep", help="the tables' grid (configs x seeds) as local processes or on a Ray cluster")
+    w.add_argument("--configs", default="gp,privileged,no_gp", help="config names under training/training/configs or YAML paths")
+    w.add_argument("--seeds", default="0,1,2")
+    w.add_argument("--total-timesteps", type=int, help="override every config's budget")
+    w.add_argument("--parallel", type=int, default=1, help="local jobs at once (each uses 2 threads)")
+    w.add_argument("--ray", help="Ray cluster address (ray://host:10001 or auto); default: local processes")
+    w.add_argument("--cpus-per-job", type=int, default=2)
+    w.add_argument("--logs", default="runs/sweep")
+    w.add_argument("--runs", default="runs/train", help="where the runs land (for the report)")
+    w.add_argument("--report", help="write the tables here when done (e.g. training/results)")
+    w.add_argument("--dry-run", action="store_true", help="print the commands only")
+    w.set_defaults(func=cmd_sweep)
 
     s = sub.add_parser("demo", help="a few boats on an unseen lake; PNG of their trajectories")
     s.add_argument("--maps", default="data/maps/test")
