@@ -54,6 +54,7 @@ def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir
     assert cli(["report", "--runs", str(tmp_path / "runs"), "--out", str(out)]) == 0
     md = (out / "tables.md").read_text()
     assert "| Ours (gp) | 1 |" in md and (out / "learning_curves.png").stat().st_size > 5000
+    assert list(out.glob("trajectories_gp_seed0.png"))  # tracks over the map with the belief
 
 
 def test_bad_train_config_fails_before_training(tmp_path):

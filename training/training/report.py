@@ -51,6 +51,53 @@ def finalize(run_dir: str | Path, maps_dir: str = "data/maps/test", episodes: in
     return res
 
 
+def plot_trajectories(policy_onnx: str | Path, maps_dir: str, out_png: str | Path, map_index: int = 0, boats: int = 6, seed: int = 0) -> Path:
+    """A policy's tracks on one unseen map over the true depth, and the belief one boat built."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from companion.policy import OnnxPolicy
+
+    from .demo import drive
+    from .maps import plot_map
+    from .mapset import MapSet
+    from .world import BoatWorld
+
+    pol = OnnxPolicy(policy_onnx)
+    cfg = dict(pol.world_config or {})
+    cfg.update({"maps_dir": maps_dir, "max_maps": None})
+    all_maps = MapSet.from_dir(maps_dir, limit=map_index + 1)
+    one = MapSet([all_maps.maps[map_index]], all_maps.task)
+    world = BoatWorld(boats, cfg, seed=seed, maps=one)
+    world.reset()
+    starts, targets = world.start_xy.copy(), world.target_xy.copy()
+    tracks, outcome, _ = drive(world, lambda w: pol(w.obs), world.cfg.max_steps)
+    L = one.task.depth_limit_m
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.6), dpi=100)
+    plot_map(one.maps[0], None, L, title=f"{Path(policy_onnx).parent.name}: {int((outcome == 1).sum())}/{boats} reached", ax=axes[0])
+    colors = plt.cm.tab10(np.arange(boats) % 10)
+    for i, tr in enumerate(tracks):
+        axes[0].plot(tr[:, 0], tr[:, 1], color=colors[i], lw=1.6)
+        axes[0].plot(*starts[i], "o", color=colors[i], mec="k")
+        axes[0].plot(*targets[i], "*", color=colors[i], ms=13, mec="k")
+        axes[0].plot(*tr[-1], "s" if outcome[i] == 1 else "x", color="k")
+    if world.belief is not None:
+        longest = int(np.argmax([len(t) for t in tracks]))
+        w_m, h_m = one.extent_m
+        conf = world.belief.confidence[longest]
+        img = np.where(conf > 0.05, world.belief.mean[longest], np.nan)
+        im = axes[1].imshow(img, origin="lower", extent=(0, w_m, 0, h_m), cmap="Blues", vmin=0, vmax=2 * L)
+        axes[1].plot(tracks[longest][:, 0], tracks[longest][:, 1], color=colors[longest])
+        axes[1].set_title("belief (mean where confidence > 0.05) of the longest track")
+        fig.colorbar(im, ax=axes[1], label="depth (m)", shrink=0.8)
+    fig.tight_layout()
+    fig.savefig(out_png)
+    plt.close(fig)
+    return Path(out_png)
+
+
 def load_runs(runs_dir: str | Path) -> list[dict]:
     runs = []
     for cfg_path in sorted(Path(runs_dir).glob("*/config.yaml")):
@@ -141,6 +188,12 @@ def write_report(runs_dir: str | Path, out_dir: str | Path) -> Path:
         md.append(f"| `{r['dir'].name}` | {r['key']} | {last[1] * 100:.1f} % | {last[0]:,} | {last[2] / 60:.0f} |" if last else f"| `{r['dir'].name}` | {r['key']} | — | — | — |")
     plot_curves(runs, out / "learning_curves.png")
     md.append("\n![learning curves](learning_curves.png)\n")
+    for r in runs:
+        onnx = r["dir"] / "policy.onnx"
+        if onnx.exists() and "test" in r:
+            png = out / f"trajectories_{r['key']}_seed{r['seed']}.png"
+            plot_trajectories(onnx, r["test"]["maps_dir"], png)
+            md.append(f"![trajectories {r['key']} seed {r['seed']}]({png.name})\n")
     path = out / "tables.md"
     path.write_text("\n".join(md) + "\n")
     return path
