@@ -13,28 +13,31 @@ import argparse
 import sys
 
 
-def cmd_check(a) -> int:
+def _mission_or_report(path: str):
+    """The validated mission, or None after printing one line per problem."""
     from .mission import MissionError, load_mission
 
     try:
-        m = load_mission(a.mission)
+        return load_mission(path)
     except MissionError as e:
         for p in e.problems:
-            print(f"{a.mission}: {p}", file=sys.stderr)
+            print(f"{path}: {p}", file=sys.stderr)
+        return None
+
+
+def cmd_check(a) -> int:
+    m = _mission_or_report(a.mission)
+    if m is None:
         return 2
     print(f"{a.mission}: ok (link {m.link.url}, target ({m.target_xy[0]:.1f}, {m.target_xy[1]:.1f}) m, L_d {m.depth_limit_m:g} m, policy {m.policy.name})")
     return 0
 
 
 def cmd_run(a) -> int:
-    from .mission import MissionError, load_mission
     from .runner import run_mission
 
-    try:
-        m = load_mission(a.mission)
-    except MissionError as e:
-        for p in e.problems:
-            print(f"{a.mission}: {p}", file=sys.stderr)
+    m = _mission_or_report(a.mission)
+    if m is None:
         return 2
     summary = run_mission(m)
     print(f"outcome: {summary['outcome']} ({summary['reason']}); run directory: {summary['run_dir']}")

@@ -247,40 +247,11 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     elif cfg.init_model:
         if not Path(cfg.init_model).is_file():
             raise FileNotFoundError(f"init_model: {cfg.init_model} not found")
-        s = cfg.sac
-        model = algo.load(
-            cfg.init_model,
-            env=env,
-            device="cpu",
-            learning_rate=s.learning_rate,
-            buffer_size=s.buffer_size,
-            batch_size=s.batch_size,
-            train_freq=s.train_freq,
-            gradient_steps=s.gradient_steps,
-            learning_starts=s.learning_starts,
-            seed=cfg.seed,
-        )
+        model = algo.load(cfg.init_model, env=env, device="cpu", seed=cfg.seed, **_sac_kwargs(cfg.sac))  # the networks stay the file's
         model.num_timesteps = 0
     else:
-        s = cfg.sac
-        model = algo(
-            "MlpPolicy",
-            env,
-            learning_rate=s.learning_rate,
-            buffer_size=s.buffer_size,
-            batch_size=s.batch_size,
-            gamma=s.gamma,
-            tau=s.tau,
-            train_freq=s.train_freq,
-            gradient_steps=s.gradient_steps,
-            learning_starts=s.learning_starts,
-            ent_coef=s.ent_coef,
-            policy_kwargs={"net_arch": list(s.net_arch)},
-            seed=cfg.seed,
-            device="cpu",
-            verbose=0,
-            **extra,
-        )
+        policy_kwargs = {"net_arch": list(cfg.sac.net_arch)}
+        model = algo("MlpPolicy", env, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu", verbose=0, **_sac_kwargs(cfg.sac), **extra)
     model.set_logger(logger)
     remaining = cfg.total_timesteps - model.num_timesteps
     if remaining > 0:
@@ -294,6 +265,11 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
         res = finalize(run_dir, maps_dir=cfg.test_maps_dir, episodes=cfg.test_episodes, seed=0)
         print(f"unseen maps: success {res['success_rate']:.3f}, depth breaks {res['depth_break_rate']:.3f} -> {run_dir / 'eval_test.json'}")
     return run_dir
+
+
+def _sac_kwargs(s: SACSettings) -> dict:
+    """The SB3 keyword arguments of the settings (all but the network shape)."""
+    return {k: v for k, v in dataclasses.asdict(s).items() if k != "net_arch"}
 
 
 def _plain(obj):
