@@ -133,3 +133,18 @@ def test_command_latency_delays_the_thrust(strip_maps):
         place(w, (20.0, 8.0), 0.0, target=(35.0, 8.0))
         w.step(np.array([[1.0, 0.0]]), auto_reset=False)
     assert 0 < slow.state.u[0] < 0.5 * fast.state.u[0]
+
+
+def test_gnss_heading_observes_the_course_over_ground_like_the_pilot(strip_maps):
+    from companion.observation import target_range_bearing
+
+    w = BoatWorld(1, {"variant": "no_gp", "randomization": {"gnss_heading": True}}, seed=0, maps=strip_maps)
+    w.reset()
+    place(w, (20.0, 8.0), math.pi / 2, target=(35.0, 8.0))  # facing north, target east
+    obs = w.step(np.array([[0.0, 0.0]]), auto_reset=False).obs.reshape(4, -1)[-1]
+    _, bearing_unknown = target_range_bearing(w.state.xy(), np.array([0.0]), w.target_xy)
+    assert obs[1] == pytest.approx(bearing_unknown[0] / math.pi, abs=1e-5)  # at rest the heading is unknown (0)
+    for _ in range(10):
+        r = w.step(np.array([[1.0, 0.0]]), auto_reset=False)
+    _, bearing_true = target_range_bearing(w.state.xy(), w.state.psi, w.target_xy)
+    assert r.obs.reshape(4, -1)[-1][1] == pytest.approx(bearing_true[0] / math.pi, abs=0.02)  # moving: course ~ heading

@@ -41,6 +41,11 @@ class RandomizationConfig:
     """A reading is taken up to this long before its sample (ping timing jitter)."""
     thruster_asymmetry: float = 0.0
     """Each thruster's thrust gain is drawn in [1 - a, 1 + a] per episode."""
+    gnss_heading: bool = False
+    """Observe what the boat knows instead of the true state: heading from the
+    course over ground while moving faster than 0.15 m/s (else the last one;
+    unknown, 0, at the start), accelerations from the speed over ground and
+    that heading -- exactly what companion.pilot computes on the boat."""
 
 
 DEPLOYMENT_RANDOMIZATION = RandomizationConfig(
@@ -51,6 +56,7 @@ DEPLOYMENT_RANDOMIZATION = RandomizationConfig(
     sbes_dropout=0.05,
     sbes_age_max_s=0.1,
     thruster_asymmetry=0.1,
+    gnss_heading=True,
 )
 
 

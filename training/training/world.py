@@ -118,6 +118,10 @@ class BoatWorld:
         self.episodes = np.zeros(n, dtype=np.int64)
         self.last_u = np.zeros(n)  # velocities at the end of the last step, before any reset
         self.last_r = np.zeros(n)
+        # What the boat knows without a compass (randomization.gnss_heading), as companion.pilot computes it.
+        self.gnss_heading = np.zeros(n)
+        self.gnss_speed = np.zeros(n)
+        self.gnss_yaw_rate = np.zeros(n)
         self.obs: np.ndarray | None = None  # set by the first reset()
 
     # ------------------------------------------------------------ seeding
@@ -169,6 +173,9 @@ class BoatWorld:
             self.noise_age[i] = rng.uniform(0.0, rz.sbes_age_max_s, t)
         for name in ("u", "v", "r", "thrust_left", "thrust_right"):
             getattr(s, name)[idx] = 0.0
+        self.gnss_heading[idx] = 0.0  # unknown until the boat moves
+        self.gnss_speed[idx] = 0.0
+        self.gnss_yaw_rate[idx] = 0.0
         self.steps[idx] = 0
         self.prev_action[idx] = 0.0
         self.applied_cmd[idx] = 0.0
@@ -217,10 +224,11 @@ class BoatWorld:
             grads = self.true_gradients(xy)
         elif spec.gradients == "external":
             grads = self._lstm_gradients(surge_accel, yaw_accel, mask)
+        heading = self.gnss_heading if self.cfg.randomization.gnss_heading else self.state.psi
         return build_frame(
             self.obs_cfg,
             xy=xy,
-            heading_rad=self.state.psi,
+            heading_rad=heading,
             target_xy=self.target_xy,
             surge_accel=surge_accel,
             yaw_accel=yaw_accel,
@@ -229,6 +237,21 @@ class BoatWorld:
             belief=self.belief,
             gradients=grads,
         )
+
+    def _gnss_motion(self, xy_before: np.ndarray, xy: np.ndarray, dts: float) -> tuple[np.ndarray, np.ndarray]:
+        """Speed and course over ground as a GNSS reports them, then the pilot's estimates."""
+        from companion.pilot import MOVING_MPS
+
+        dt = self.cfg.dt_s
+        vel = (xy - xy_before) / dts  # over the last substep, current included
+        speed = np.hypot(vel[:, 0], vel[:, 1])
+        course = np.arctan2(vel[:, 1], vel[:, 0])
+        heading = np.where(speed > MOVING_MPS, course, self.gnss_heading)
+        yaw_rate = ((heading - self.gnss_heading + np.pi) % (2 * np.pi) - np.pi) / dt
+        surge_accel = (speed - self.gnss_speed) / dt
+        yaw_accel = (yaw_rate - self.gnss_yaw_rate) / dt
+        self.gnss_heading, self.gnss_speed, self.gnss_yaw_rate = heading, speed, yaw_rate
+        return surge_accel, yaw_accel
 
     def step(self, actions: np.ndarray, auto_reset: bool = True) -> StepResult:
         if self.obs is None:
@@ -295,7 +318,11 @@ class BoatWorld:
 
         self.prev_action = action
         self.last_u, self.last_r = s.u.copy(), s.r.copy()  # survive the auto-reset below
-        frame = self._frame(xy, (s.u - u0) / cfg.dt_s, (s.r - r0) / cfg.dt_s)
+        if rz.gnss_heading:
+            surge_accel, yaw_accel = self._gnss_motion(positions[-2], xy, dts)
+        else:
+            surge_accel, yaw_accel = (s.u - u0) / cfg.dt_s, (s.r - r0) / cfg.dt_s
+        frame = self._frame(xy, surge_accel, yaw_accel)
         obs = self.frames.push(frame)
         done = terminated | truncated
         episode_length = np.where(done, t, 0)
