@@ -44,3 +44,11 @@ def test_deadband_jumps_past_the_escs_dead_zone():
     assert thrust_to_pwm(0.0, cfg) == 1500
     assert thrust_to_pwm(1e-6, cfg) > 1500 + cfg.pwm_deadband_us - 1e-3
     assert thrust_to_pwm(-1e-6, cfg) < 1500 - cfg.pwm_deadband_us + 1e-3
+
+
+def test_esc_reading_inverts_the_pwm_mapping():
+    from training.mixer import pwm_to_thrust
+
+    f = np.linspace(-1, 1, 201)
+    np.testing.assert_allclose(pwm_to_thrust(thrust_to_pwm(f)), f, atol=1e-12)
+    assert pwm_to_thrust(1510.0) == 0.0 and pwm_to_thrust(2500.0) == 1.0 and pwm_to_thrust(800.0) == -1.0

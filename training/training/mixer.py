@@ -67,6 +67,18 @@ def thrust_to_pwm(f, cfg: MixerConfig = MixerConfig()) -> np.ndarray:
     return np.clip(pwm, cfg.pwm_min_us, cfg.pwm_max_us)
 
 
+def pwm_to_thrust(pwm_us, cfg: MixerConfig = MixerConfig()) -> np.ndarray:
+    """What an ESC makes of a pulse: the thrust fraction in [-1, 1] (inverse of thrust_to_pwm;
+    pulses inside the dead band are 0)."""
+    pwm = np.asarray(pwm_us, dtype=np.float64)
+    up = cfg.pwm_max_us - cfg.pwm_neutral_us - cfg.pwm_deadband_us
+    down = cfg.pwm_neutral_us - cfg.pwm_deadband_us - cfg.pwm_min_us
+    hi = cfg.pwm_neutral_us + cfg.pwm_deadband_us
+    lo = cfg.pwm_neutral_us - cfg.pwm_deadband_us
+    f = np.where(pwm > hi, (pwm - hi) / up, np.where(pwm < lo, (pwm - lo) / down, 0.0))
+    return np.clip(f, -1.0, 1.0)
+
+
 def _as_json_number(v: float):
     if np.isnan(v):
         return "nan"

@@ -1,0 +1,111 @@
+"""One full mission in the loop: the firmware SITL, the simulated boat on an
+unseen lake, and the real `companion run` process over the pty (real time).
+
+    python hil_tests/mission.py --maps data/maps/test --map 0 --seed 3 --policy models/gp_seed0.onnx
+
+Prints the companion's outcome, the world's ground truth and the run directory.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+import tempfile
+import textwrap
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from companion.geo import LocalFrame  # noqa: E402
+from sitl import Sitl  # noqa: E402
+from training.mapset import MapSet  # noqa: E402
+from training.world import BoatWorld  # noqa: E402
+from world import HilWorld  # noqa: E402
+
+ORIGIN = (46.0, 11.0)
+
+
+def pick_episode(maps: MapSet, map_index: int, seed: int, max_geodesic_m: float | None = None):
+    """A start/target pair drawn as the simulator draws them (same sampler, same seed)."""
+    one = MapSet([maps.maps[map_index]], maps.task)
+    w = BoatWorld(1, {"variant": "no_gp"}, seed=seed, maps=one)
+    for k in range(200):
+        w.seed_boat(0, seed + 1000 * k)
+        w.reset()
+        if max_geodesic_m is None or w.geodesic[0] <= max_geodesic_m:
+            return one, w.start_xy[0].copy(), w.target_xy[0].copy(), float(w.state.psi[0]), float(w.geodesic[0])
+    raise ValueError("no episode short enough")
+
+
+def run(maps_dir: str, map_index: int, seed: int, policy: Path, workdir: Path, max_geodesic_m: float | None = None, mission_s: float = 120.0) -> dict:
+    maps = MapSet.from_dir(maps_dir, limit=map_index + 1)
+    one, start, target, heading, geodesic = pick_episode(maps, map_index, seed, max_geodesic_m)
+    frame = LocalFrame(*ORIGIN)
+    w_m, h_m = one.extent_m
+    L = one.task.depth_limit_m
+    with Sitl(workdir, lockstep=False) as fw:
+        world = HilWorld(fw, one, 0, frame, start, heading, seed=seed)
+        try:
+            mission = workdir / "lake.yaml"
+            mission.write_text(
+                textwrap.dedent(
+                    f"""
+                    link: serial://{fw.link_path}:921600
+                    origin: {{lat: {ORIGIN[0]}, lon: {ORIGIN[1]}}}
+                    target: {{x: {target[0]:.3f}, y: {target[1]:.3f}}}
+                    depth_limit_m: {L}
+                    shallow_limit_m: {one.task.shore_depth_m}
+                    goal_radius_m: 1.0
+                    area: {{width_m: {w_m}, height_m: {h_m}}}
+                    policy: {Path(policy).resolve()}
+                    log_dir: runs
+                    timeouts: {{connect_s: 15, mission_s: {mission_s}}}
+                    """
+                )
+            )
+            proc = subprocess.run([sys.executable, "-m", "companion", "run", "--mission", str(mission)], capture_output=True, text=True, timeout=mission_s + 60)
+        finally:
+            world.close()
+    run_dir = sorted((workdir / "runs").iterdir())[-1]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    end = world.track[-1] if world.track else (0, *start)
+    return {
+        "outcome": summary["outcome"],
+        "reason": summary["reason"],
+        "run_dir": str(run_dir),
+        "lake": one.names[0],
+        "start_xy": [round(float(v), 2) for v in start],
+        "target_xy": [round(float(v), 2) for v in target],
+        "geodesic_m": round(geodesic, 1),
+        "world_end_distance_to_target_m": round(math.hypot(end[1] - target[0], end[2] - target[1]), 2),
+        "world_depth_range_m": [round(world.min_depth, 2), round(world.max_depth, 2)],
+        "world_track_length_m": round(float(np.sum(np.hypot(*np.diff(np.array([t[1:] for t in world.track]), axis=0).T))) if len(world.track) > 1 else 0.0, 2),
+        "summary": summary,
+        "companion_exit": proc.returncode,
+    }
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--maps", default="data/maps/test")
+    p.add_argument("--map", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--policy", default="models/gp_seed0.onnx")
+    p.add_argument("--max-geodesic", type=float)
+    p.add_argument("--workdir")
+    a = p.parse_args(argv)
+    workdir = Path(a.workdir or tempfile.mkdtemp(prefix="asv-hil-"))
+    workdir.mkdir(parents=True, exist_ok=True)
+    res = run(a.maps, a.map, a.seed, Path(a.policy), workdir, a.max_geodesic)
+    print(json.dumps({k: v for k, v in res.items() if k != "summary"}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
