@@ -35,7 +35,11 @@ def replay(run_dir: str | Path, policy: str | Path | None = None) -> dict:
     run_dir = Path(run_dir)
     st = _settings(run_dir)
     pol = OnnxPolicy(policy or run_dir / "policy.onnx")
-    pilot = Pilot(pol, BeliefConfig(**st["belief"]), tuple(st["area_m"]), st["depth_limit_m"], tuple(st["target_xy"]))
+    prior = None
+    if st.get("prior_map"):
+        with np.load(run_dir / st["prior_map"]) as f:
+            prior = (np.asarray(f["depth"], dtype=np.float64), float(f["resolution_m"]))
+    pilot = Pilot(pol, BeliefConfig(**st["belief"]), tuple(st["area_m"]), st["depth_limit_m"], tuple(st["target_xy"]), prior)
     rows = read_samples(run_dir)
     if not rows:
         raise ValueError(f"{run_dir}: samples.csv holds no samples")

@@ -27,7 +27,15 @@ class PilotStep:
 
 
 class Pilot:
-    def __init__(self, policy: OnnxPolicy, belief_cfg: BeliefConfig, area_m: tuple[float, float], depth_limit_m: float, target_xy: tuple[float, float]):
+    def __init__(
+        self,
+        policy: OnnxPolicy,
+        belief_cfg: BeliefConfig,
+        area_m: tuple[float, float],
+        depth_limit_m: float,
+        target_xy: tuple[float, float],
+        prior_depth: tuple[np.ndarray, float] | None = None,
+    ):
         wc = policy.world_config or {}
         self.policy = policy
         self.dt_s = float(wc.get("dt_s", 0.2))
@@ -40,12 +48,32 @@ class Pilot:
         cs = belief_cfg.cell_size_m
         shape = (int(math.ceil(area_m[1] / cs)), int(math.ceil(area_m[0] / cs)))
         self.belief = GPBelief(belief_cfg, shape, n=1) if self.obs_cfg.spec.gradients == "belief" else None
+        if self.belief is not None and prior_depth is not None:
+            self.seed_belief(*prior_depth)
         self.frames = FrameStack(self.obs_cfg, 1)
         self.target = np.array([target_xy], dtype=np.float64)
         self.heading = 0.0
         self.depth = depth_limit_m / 2  # until the first reading
         self.prev: tuple[int, float, float, float] | None = None  # time_us, speed, heading, yaw rate
         self.prev_action = np.zeros((1, 2))
+
+    def seed_belief(self, depth: np.ndarray, resolution_m: float) -> None:
+        """Start the belief's mean from a prior map (same frame and origin): the
+        average of the map's water cells inside each belief cell; cells the map
+        does not know keep the prior mean. Variance and confidence stay at the
+        prior: the map may be old, the echosounder has the last word."""
+        b = self.belief
+        h, w = b.shape
+        factor = b.cfg.cell_size_m / resolution_m
+        k = int(round(factor))
+        if k < 1 or abs(factor - k) > 1e-6:
+            raise ValueError(f"prior map resolution {resolution_m} m must divide the belief cell {b.cfg.cell_size_m} m")
+        d = np.full((h * k, w * k), np.nan, dtype=np.float64)
+        src = np.where(np.asarray(depth, dtype=np.float64) > 0, depth, np.nan)[: h * k, : w * k]
+        d[: src.shape[0], : src.shape[1]] = src
+        with np.errstate(invalid="ignore"):
+            cells = np.nanmean(d.reshape(h, k, w, k), axis=(1, 3)) if np.isfinite(d).any() else np.full((h, w), np.nan)
+        b.mean[0] = np.where(np.isfinite(cells), cells, b.cfg.prior_mean_m).astype(np.float32)
 
     def step(self, time_us: int, xy: tuple[float, float], speed_mps: float, course_deg: float, reading: tuple[float, float, float] | None) -> PilotStep:
         """One sample: `reading` is (x, y, depth) of a fresh echosounder reading, or None."""

@@ -34,7 +34,11 @@ class MissionAbort(RuntimeError):
 class MissionRun:
     def __init__(self, mission: Mission):
         self.m = mission
-        self.pilot = Pilot(OnnxPolicy(mission.policy), mission.belief, mission.area_m, mission.depth_limit_m, mission.target_xy)
+        prior = None
+        if mission.prior_map is not None:
+            with np.load(mission.prior_map) as f:
+                prior = (np.asarray(f["depth"], dtype=np.float64), float(f["resolution_m"]))
+        self.pilot = Pilot(OnnxPolicy(mission.policy), mission.belief, mission.area_m, mission.depth_limit_m, mission.target_xy, prior)
         self.dt_s = self.pilot.dt_s
         self.obs_cfg = self.pilot.obs_cfg
         self.log = RunLog(mission.log_dir, self.obs_cfg.feature_names, self.obs_cfg.n_frames)
@@ -274,7 +278,11 @@ def save_settings(run_dir, m: Mission) -> None:
         "depth_limit_m": m.depth_limit_m,
         "shallow_limit_m": m.shallow_limit_m,
         "belief": dataclasses.asdict(m.belief),
+        "prior_map": None,
     }
+    if m.prior_map is not None:
+        shutil.copy(m.prior_map, run_dir / "prior_map.npz")
+        settings["prior_map"] = "prior_map.npz"
     (run_dir / "settings.json").write_text(json.dumps(settings, indent=2) + "\n")
 
 
