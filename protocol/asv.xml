@@ -40,6 +40,8 @@
       <field type="uint8_t" name="depth_fresh">1 if the reading arrived since the previous sample, else 0 (a reading is never reported fresh twice).</field>
       <field type="uint8_t" name="fix_type" enum="GPS_FIX_TYPE">GNSS fix type.</field>
       <field type="uint8_t" name="satellites">Satellites used in the fix.</field>
+      <extensions/>
+      <field type="uint32_t" name="depth_interval_us" units="us">Firmware time between the last two echosounder readings (0: fewer than two yet): the sounder's real rate and jitter, which the samples alone cannot show.</field>
     </message>
     <message id="43001" name="ASV_COMMAND">
       <description>The companion's command for one sample: normalized surge and yaw-rate demand, mixed into differential thrust by the firmware.</description>

@@ -76,6 +76,33 @@ def cmd_bench(a) -> int:
     return 0
 
 
+def cmd_status(a) -> int:
+    import json
+
+    from .health import InspectError, status
+
+    try:
+        print(json.dumps(status(a.link, a.seconds), indent=2))
+    except InspectError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_calibrate(a) -> int:
+    import json
+
+    from .health import InspectError, calibrate_sbes
+
+    try:
+        res = calibrate_sbes(a.link, a.seconds)
+    except InspectError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    print(json.dumps(res, indent=2))
+    return 0 if res["verdict"] == ["ok"] else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="companion", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
@@ -94,6 +121,15 @@ def build_parser() -> argparse.ArgumentParser:
     sv.add_argument("--out", required=True, help="the .npz to write (the project's map format)")
     sv.add_argument("--min-confidence", type=float, default=0.05, help="cells below this confidence are unknown (NaN)")
     sv.set_defaults(func=cmd_survey)
+    st = sub.add_parser("status", help="one screen: link, GNSS fix, echosounder rate and jitter, failsafes, parameters")
+    st.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
+    st.add_argument("--seconds", type=float, default=3.0)
+    st.set_defaults(func=cmd_status)
+    cal = sub.add_parser("calibrate", help="calibration checks against the firmware")
+    cal.add_argument("what", choices=["sbes"], help="sbes: echosounder rate, jitter and confidence")
+    cal.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
+    cal.add_argument("--seconds", type=float, default=60.0)
+    cal.set_defaults(func=cmd_calibrate)
     b = sub.add_parser("bench", help="per-sample compute (belief + observation + ONNX) and peak memory")
     b.add_argument("--policy", default="models/default.onnx")
     b.add_argument("--samples", type=int, default=3000)

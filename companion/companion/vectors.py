@@ -34,6 +34,7 @@ SAMPLE_FIELDS = {
     "depth_fresh": 1,
     "fix_type": 3,
     "satellites": 11,
+    "depth_interval_us": 100250,
 }
 COMMAND_FIELDS = {"sample_seq": 4242, "surge": 0.75, "yaw_rate": -0.25, "target_system": 1, "target_component": 1}
 HEARTBEAT_FIELDS = {"type": 11, "autopilot": 0, "base_mode": 128, "custom_mode": 0, "system_status": 4}  # SURFACE_BOAT, GENERIC, ARMED, ACTIVE

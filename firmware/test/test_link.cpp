@@ -80,6 +80,7 @@ TEST(Link, PacksTheGoldenSampleFrameByteForByte) {
   s.depth_fresh = static_cast<uint8_t>(f["depth_fresh"].as_number());
   s.fix_type = static_cast<uint8_t>(f["fix_type"].as_number());
   s.satellites = static_cast<uint8_t>(f["satellites"].as_number());
+  s.depth_interval_us = static_cast<uint32_t>(f["depth_interval_us"].as_number());
   Link link(1, 1);
   link.tx_status()->current_tx_seq = static_cast<uint8_t>(v["seq"].as_number());
   mavlink_message_t msg;

@@ -107,7 +107,9 @@ void Vehicle::io(uint64_t now_us) {
     for (size_t i = 0; i < n; ++i) {
       const bool got = nmea ? nmea_depth_.feed(buf[i], now_us) : ping_.feed(buf[i], now_us);
       if (got) {
+        const uint64_t previous_us = depth_.time_us;
         depth_ = nmea ? nmea_depth_.reading() : ping_.reading();
+        if (previous_us) depth_interval_us_ = static_cast<uint32_t>(depth_.time_us - previous_us);
         fs_.on_depth(now_us);
       }
     }
@@ -139,7 +141,7 @@ void Vehicle::control_tick(uint64_t now_us) {
   mavlink_msg_asv_sample_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, now_us, depth_.time_us, fix.time_us, seq_, fix.lat_e7, fix.lon_e7,
                                      depth_.time_us ? depth_.depth_m : NAN, fix.speed_mps, fix.course_deg, fix.hdop, cmd_latency_us_, pwm_.left_us, pwm_.right_us,
                                      failsafe_, static_cast<uint16_t>(scheduler_.total_overruns()), depth_.confidence, fresh ? 1 : 0, fix.fix_type,
-                                     fix.satellites);
+                                     fix.satellites, depth_interval_us_);
   send(msg);
   if (fresh) {
     mavlink_msg_distance_sensor_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, static_cast<uint32_t>(now_us / 1000), 20, 10000,

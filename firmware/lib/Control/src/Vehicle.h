@@ -92,6 +92,7 @@ class Vehicle {
   float cmd_surge_ = 0.0f, cmd_yaw_ = 0.0f;
   uint32_t cmd_latency_us_ = 0;
   DepthReading depth_;
+  uint32_t depth_interval_us_ = 0;
   PwmPair pwm_{1500, 1500};
   uint8_t companion_sysid_ = 0;
 };

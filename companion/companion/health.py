@@ -1,0 +1,137 @@
+"""Look at the boat without running a mission.
+
+    companion status --link serial:///dev/ttyUSB0:921600          one screen: link, GNSS, echosounder, failsafes, parameters
+    companion calibrate sbes --link ... [--seconds 60]            echosounder rate, jitter and confidence over a minute
+
+Both listen to the firmware's ASV_SAMPLE stream (and ask for its parameters);
+neither arms the boat or sends commands.
+"""
+
+from __future__ import annotations
+
+import select
+import time
+
+import numpy as np
+
+from .link import Link, LinkLost
+from .mission import parse_link
+from .supervisor import FAILSAFE_NAMES
+
+FIX_NAMES = {0: "no GPS", 1: "no fix", 2: "2D fix", 3: "3D fix", 4: "DGPS", 5: "RTK float", 6: "RTK fixed"}
+
+
+class InspectError(RuntimeError):
+    pass
+
+
+def open_link(url: str, signing_key: bytes | None = None) -> Link:
+    problems: list[str] = []
+    spec = parse_link(url, "--link", problems)
+    if problems:
+        raise InspectError(problems[0])
+    try:
+        return Link(spec, signing_key=signing_key)
+    except LinkLost as e:
+        raise InspectError(str(e)) from e
+
+
+def listen(link: Link, seconds: float, want_params: bool = False) -> dict:
+    """Samples, heartbeats, parameters and status texts heard in `seconds`."""
+    out = {"samples": [], "heartbeats": 0, "params": {}, "texts": []}
+    deadline = time.monotonic() + seconds
+    last_hb = 0.0
+    asked = False
+    while time.monotonic() < deadline:
+        now = time.monotonic()
+        if now - last_hb > 0.5:
+            link.heartbeat()  # so the firmware counts us as its companion while we watch
+            last_hb = now
+        if want_params and not asked and out["heartbeats"]:
+            link.send(link.mod.MAVLink_param_request_list_message(1, 1))
+            asked = True
+        r, _, _ = select.select([link.fileno()], [], [], 0.05)
+        if not r:
+            continue
+        for m in link.receive():
+            t = m.get_type()
+            if t == "ASV_SAMPLE":
+                out["samples"].append(m)
+            elif t == "HEARTBEAT" and m.get_srcSystem() == 1:
+                out["heartbeats"] += 1
+            elif t == "PARAM_VALUE":
+                out["params"][m.param_id] = m.param_value
+            elif t == "STATUSTEXT":
+                out["texts"].append(m.text)
+    return out
+
+
+def sbes_figures(samples: list) -> dict:
+    """Rate, interval jitter and confidence of the echosounder, from the
+    firmware's interval between its last two readings (the samples only carry
+    the newest reading, so they cannot show a sounder faster than the loop)."""
+    fresh = [s for s in samples if s.depth_fresh]
+    conf = np.array([s.depth_confidence for s in fresh], dtype=np.float64)
+    dt = np.array([s.depth_interval_us for s in fresh if s.depth_interval_us], dtype=np.float64) * 1e-6
+    if len(dt) < 3:
+        return {"fresh_readings": len(fresh), "rate_hz": None}
+    return {
+        "fresh_readings": len(fresh),
+        "rate_hz": round(float(1.0 / dt.mean()), 2),
+        "interval_ms": {"mean": round(float(dt.mean() * 1e3), 1), "std": round(float(dt.std() * 1e3), 1), "min": round(float(dt.min() * 1e3), 1), "max": round(float(dt.max() * 1e3), 1)},
+        "samples_without_fresh_reading": int(sum(1 for s in samples if not s.depth_fresh)),
+        "confidence_pct": {"mean": round(float(conf.mean()), 1), "min": int(conf.min())},
+        "depth_m": {"last": round(float([s.depth_m for s in samples if s.depth_fresh][-1]), 3)},
+    }
+
+
+def status(url: str, seconds: float = 3.0) -> dict:
+    link = open_link(url)
+    try:
+        heard = listen(link, seconds, want_params=True)
+    finally:
+        link.close()
+    if not heard["heartbeats"] and not heard["samples"]:
+        raise InspectError(f"the firmware does not answer on {url} (no heartbeat in {seconds:g} s): check the port, the baud rate and the power")
+    s = heard["samples"]
+    last = s[-1] if s else None
+    rate = None
+    if len(s) >= 2:
+        rate = round((len(s) - 1) / ((s[-1].time_us - s[0].time_us) * 1e-6), 2)
+    return {
+        "link": url,
+        "heartbeats": heard["heartbeats"],
+        "sample_rate_hz": rate,
+        "gnss": None if last is None else {"fix": FIX_NAMES.get(last.fix_type, str(last.fix_type)), "satellites": last.satellites, "hdop": round(last.hdop, 2), "lat": last.lat * 1e-7, "lon": last.lon * 1e-7},
+        "echosounder": sbes_figures(s),
+        "failsafes": [] if last is None else [name for bit, name in {1: "not armed", **FAILSAFE_NAMES}.items() if last.failsafe & bit],
+        "loop_overruns": None if last is None else last.loop_overruns,
+        "parameters": dict(sorted(heard["params"].items())),
+        "recent_messages": heard["texts"][-5:],
+    }
+
+
+def calibrate_sbes(url: str, seconds: float = 60.0) -> dict:
+    link = open_link(url)
+    try:
+        heard = listen(link, seconds, want_params=True)
+    finally:
+        link.close()
+    if not heard["samples"]:
+        raise InspectError(f"no samples from the firmware on {url} in {seconds:g} s")
+    fig = sbes_figures(heard["samples"])
+    ping_ms = heard["params"].get("PING_MS")
+    fig["ping_interval_param_ms"] = ping_ms
+    verdict = []
+    if fig["rate_hz"] is None:
+        verdict.append("no fresh readings: is the transducer under water and the protocol (SBES_PROTO) right?")
+    else:
+        if ping_ms and abs(fig["interval_ms"]["mean"] - ping_ms) > 0.2 * ping_ms:
+            verdict.append(f"mean interval {fig['interval_ms']['mean']} ms is far from PING_MS = {ping_ms:g} ms")
+        if fig["interval_ms"]["std"] > 0.1 * fig["interval_ms"]["mean"]:
+            verdict.append(f"interval jitter {fig['interval_ms']['std']} ms is over 10 % of the interval")
+        if fig["confidence_pct"]["mean"] < 70:
+            verdict.append(f"mean confidence {fig['confidence_pct']['mean']} % is low")
+    fig["verdict"] = verdict or ["ok"]
+    fig["seconds"] = seconds
+    return fig

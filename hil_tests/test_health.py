@@ -1,0 +1,56 @@
+"""companion status and companion calibrate sbes against the firmware SITL over its pty."""
+
+import json
+import subprocess
+import sys
+
+from companion.geo import LocalFrame
+from sitl import RealtimeWorld, Sitl
+
+
+def companion(*args, timeout=60):
+    return subprocess.run([sys.executable, "-m", "companion", *args], capture_output=True, text=True, timeout=timeout)
+
+
+def test_status_reports_link_fix_echosounder_and_parameters(tmp_path):
+    with Sitl(tmp_path, lockstep=False) as fw:
+        lat, lon = LocalFrame(46.0, 11.0).to_latlon(10.0, 10.0)
+        world = RealtimeWorld(fw, float(lat), float(lon), depth_m=1.75)
+        try:
+            r = companion("status", "--link", f"serial://{fw.link_path}:921600", "--seconds", "2.5")
+        finally:
+            world.close()
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)
+    assert s["heartbeats"] >= 1 and 4.0 <= s["sample_rate_hz"] <= 6.0
+    assert s["gnss"]["fix"] == "3D fix" and abs(s["gnss"]["lat"] - lat) < 1e-5
+    assert s["echosounder"]["depth_m"]["last"] == 1.75 and 8 <= s["echosounder"]["rate_hz"] <= 12
+    assert s["parameters"]["LOOP_HZ"] == 5.0 and "FS_CMD_MS" in s["parameters"]
+    assert "not armed" in s["failsafes"]
+
+
+def test_calibrate_sbes_reports_rate_jitter_and_confidence(tmp_path):
+    with Sitl(tmp_path, lockstep=False) as fw:
+        lat, lon = LocalFrame(46.0, 11.0).to_latlon(10.0, 10.0)
+        world = RealtimeWorld(fw, float(lat), float(lon), depth_m=2.0)
+        try:
+            r = companion("calibrate", "sbes", "--link", f"serial://{fw.link_path}:921600", "--seconds", "3")
+        finally:
+            world.close()
+    res = json.loads(r.stdout)
+    assert res["ping_interval_param_ms"] == 100.0 and res["fresh_readings"] >= 10
+    assert 80 <= res["interval_ms"]["mean"] <= 130 and res["confidence_pct"]["mean"] == 95
+    assert r.returncode == (0 if res["verdict"] == ["ok"] else 1)
+
+
+def test_a_silent_port_is_a_clear_error(tmp_path):
+    import os
+    import pty
+
+    master, slave = pty.openpty()
+    try:
+        r = companion("status", "--link", f"serial://{os.ttyname(slave)}:921600", "--seconds", "1")
+    finally:
+        os.close(master)
+        os.close(slave)
+    assert r.returncode == 1 and "does not answer" in r.stderr
