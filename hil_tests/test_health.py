@@ -54,3 +54,30 @@ def test_a_silent_port_is_a_clear_error(tmp_path):
         os.close(master)
         os.close(slave)
     assert r.returncode == 1 and "does not answer" in r.stderr
+
+
+def test_bench_test_refuses_without_confirmation_and_spins_each_thruster_with_it(tmp_path):
+    with Sitl(tmp_path, lockstep=False) as fw:
+        link = f"serial://{fw.link_path}:921600"
+        r = subprocess.run([sys.executable, "-m", "companion", "bench-test", "--link", link], input="no\n", capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2 and "not confirmed" in r.stderr
+        r = companion("bench-test", "--link", link, "--yes", "--power", "0.1", "--seconds", "1")
+    assert r.returncode == 0, r.stderr
+    res = json.loads(r.stdout)["thrusters"]
+    for side in ("left", "right"):
+        assert 1526 <= res[side]["pwm_applied_us"] <= 1570  # 10 % past the dead band
+        assert res[side]["other_thruster_us"] == 1500 and res[side]["neutral_after"]
+        assert 0.6 <= res[side]["seconds_seen"] <= 1.2
+
+
+def test_bench_test_reports_a_silent_firmware(tmp_path):
+    import os
+    import pty
+
+    master, slave = pty.openpty()
+    try:
+        r = companion("bench-test", "--link", f"serial://{os.ttyname(slave)}:921600", "--yes")
+    finally:
+        os.close(master)
+        os.close(slave)
+    assert r.returncode == 1 and "does not answer" in r.stderr

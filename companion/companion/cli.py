@@ -103,6 +103,20 @@ def cmd_calibrate(a) -> int:
     return 0 if res["verdict"] == ["ok"] else 1
 
 
+def cmd_bench_test(a) -> int:
+    import json
+
+    from .health import InspectError, bench_test
+
+    try:
+        res = bench_test(a.link, a.power, a.seconds, confirmed=a.yes)
+    except InspectError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2 if "not confirmed" in str(e) or "must be" in str(e) else 1
+    print(json.dumps(res, indent=2))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="companion", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
@@ -130,6 +144,12 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
     cal.add_argument("--seconds", type=float, default=60.0)
     cal.set_defaults(func=cmd_calibrate)
+    bt = sub.add_parser("bench-test", help="props out of the water: spin each thruster at low power, read back the PWM")
+    bt.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
+    bt.add_argument("--power", type=float, default=0.1, help="thrust fraction, at most 0.3")
+    bt.add_argument("--seconds", type=float, default=2.0)
+    bt.add_argument("--yes", action="store_true", help="confirm the props are out of the water (otherwise you are asked)")
+    bt.set_defaults(func=cmd_bench_test)
     b = sub.add_parser("bench", help="per-sample compute (belief + observation + ONNX) and peak memory")
     b.add_argument("--policy", default="models/default.onnx")
     b.add_argument("--samples", type=int, default=3000)

@@ -135,3 +135,44 @@ def calibrate_sbes(url: str, seconds: float = 60.0) -> dict:
     fig["verdict"] = verdict or ["ok"]
     fig["seconds"] = seconds
     return fig
+
+
+def bench_test(url: str, power: float = 0.1, seconds: float = 2.0, confirmed: bool = False, ask=input) -> dict:
+    """Spin each thruster at `power` (fraction) for `seconds`, props out of the water, and
+    read back the PWM the firmware applied. Needs an explicit confirmation."""
+    if not 0.0 < power <= 0.3:
+        raise InspectError(f"--power must be in (0, 0.3] for a bench test, got {power}")
+    if not 0.0 < seconds <= 10.0:
+        raise InspectError(f"--seconds must be in (0, 10], got {seconds}")
+    if not confirmed:
+        try:
+            answer = ask(f"Props out of the water and clear? Type YES to spin each thruster at {power:.0%} for {seconds:g} s: ")
+        except EOFError:
+            answer = ""
+        if answer.strip() != "YES":
+            raise InspectError("bench test not confirmed: nothing was spun (type YES at the prompt, or pass --yes)")
+    link = open_link(url)
+    try:
+        if not listen(link, 2.0)["heartbeats"]:
+            raise InspectError(f"the firmware does not answer on {url}")
+        results = {}
+        m = link.mod
+        for motor, name in ((1, "left"), (2, "right")):
+            link.send(m.MAVLink_command_long_message(1, 1, m.MAV_CMD_DO_MOTOR_TEST, 0, motor, 0, power * 100.0, seconds, 0, 0, 0))
+            heard = listen(link, seconds + 0.6)
+            acks = heard["samples"]
+            during = [s for s in acks if (s.pwm_left_us if motor == 1 else s.pwm_right_us) != 1500]
+            after = acks[-1] if acks else None
+            if not during:
+                raise InspectError(f"{name} thruster: the firmware applied no test pulse (is it armed? {heard['texts'][-1:] or ''})")
+            pulses = [s.pwm_left_us if motor == 1 else s.pwm_right_us for s in during]
+            other = [s.pwm_right_us if motor == 1 else s.pwm_left_us for s in during]
+            results[name] = {
+                "pwm_applied_us": int(np.median(pulses)),
+                "other_thruster_us": int(np.median(other)),
+                "seconds_seen": round((during[-1].time_us - during[0].time_us) * 1e-6, 2),
+                "neutral_after": bool(after and after.pwm_left_us == 1500 and after.pwm_right_us == 1500),
+            }
+        return {"power": power, "seconds": seconds, "thrusters": results}
+    finally:
+        link.close()

@@ -336,3 +336,21 @@ TEST_F(Boat, WithSigningOnUnsignedCommandsAreIgnored) {
   run_ms(10);
   EXPECT_EQ(ack_result(), MAV_RESULT_DENIED);  // heard (signed), denied for the missing sensors
 }
+
+TEST_F(Boat, MotorTestSpinsOneThrusterWhileDisarmedAndStopsOnTime) {
+  mavlink_message_t m;
+  mavlink_msg_command_long_pack_status(255, 191, companion.tx_status(), &m, 1, 1, MAV_CMD_DO_MOTOR_TEST, 0, 2, 0, 10, 1.0f, 0, 0, 0);
+  to_fw(m);
+  run_ms(300);
+  EXPECT_EQ(ack_result(), MAV_RESULT_ACCEPTED);
+  EXPECT_EQ(hal.pwm_left, 1500);
+  EXPECT_GT(hal.pwm_right, 1525);  // 10 %: past the dead band
+  EXPECT_LT(hal.pwm_right, 1600);
+  run_ms(1000);
+  EXPECT_EQ(hal.pwm_right, 1500);  // ended after 1 s
+  get_going();  // armed: motor tests are refused
+  mavlink_msg_command_long_pack_status(255, 191, companion.tx_status(), &m, 1, 1, MAV_CMD_DO_MOTOR_TEST, 0, 1, 1, 1700, 1.0f, 0, 0, 0);
+  to_fw(m);
+  run_ms(10);
+  EXPECT_EQ(ack_result(), MAV_RESULT_TEMPORARILY_REJECTED);
+}

@@ -131,6 +131,14 @@ void Vehicle::control_tick(uint64_t now_us) {
   failsafe_ = fs_.evaluate(now_us, armed_);
   if (failsafe_ != before) report_failsafe_change(before, failsafe_);
   pwm_ = thrusters_.update(now_us, cmd_surge_, cmd_yaw_, failsafe_ == 0);
+  if (test_motor_ != 0) {
+    if (armed_ || now_us >= test_until_us_) {
+      test_motor_ = 0;  // a motor test ends on time, and never outlives arming
+    } else {
+      const uint16_t neutral = static_cast<uint16_t>(thrust_cfg_.pwm_neutral_us);
+      pwm_ = {test_motor_ == 1 ? test_pwm_us_ : neutral, test_motor_ == 2 ? test_pwm_us_ : neutral};
+    }
+  }
   hal_.set_pwm(pwm_.left_us, pwm_.right_us);
 
   seq_++;
@@ -255,6 +263,22 @@ void Vehicle::handle_command_long(const mavlink_message_t& msg) {
       cmd_surge_ = cmd_yaw_ = 0.0f;
       result = MAV_RESULT_ACCEPTED;
       send_statustext(MAV_SEVERITY_INFO, "Disarmed");
+    }
+  }
+  if (c.command == MAV_CMD_DO_MOTOR_TEST) {
+    // param1 motor (1 left, 2 right), param2 throttle type (0 percent, 1 PWM), param3 value, param4 seconds (<= 10).
+    const int motor = static_cast<int>(c.param1);
+    const float seconds = c.param4 > 10.0f ? 10.0f : c.param4;
+    if (armed_ || (motor != 1 && motor != 2) || !(seconds > 0.0f) || !isfinite(c.param3)) {
+      result = armed_ ? MAV_RESULT_TEMPORARILY_REJECTED : MAV_RESULT_DENIED;
+      if (armed_) send_statustext(MAV_SEVERITY_WARNING, "Motor test refused: armed");
+    } else {
+      float pwm = c.param2 > 0.5f ? c.param3 : thrust_to_pwm(c.param3 / 100.0f, thrust_cfg_);
+      pwm = pwm < thrust_cfg_.pwm_min_us ? thrust_cfg_.pwm_min_us : (pwm > thrust_cfg_.pwm_max_us ? thrust_cfg_.pwm_max_us : pwm);
+      test_motor_ = static_cast<uint8_t>(motor);
+      test_pwm_us_ = static_cast<uint16_t>(lroundf(pwm));
+      test_until_us_ = hal_.now_us() + static_cast<uint64_t>(seconds * 1e6f);
+      result = MAV_RESULT_ACCEPTED;
     }
   }
   mavlink_message_t ack;

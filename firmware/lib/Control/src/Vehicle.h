@@ -95,6 +95,10 @@ class Vehicle {
   uint32_t depth_interval_us_ = 0;
   PwmPair pwm_{1500, 1500};
   uint8_t companion_sysid_ = 0;
+  // MAV_CMD_DO_MOTOR_TEST (disarmed only): which motor (1 left, 2 right), its pulse, until when.
+  uint8_t test_motor_ = 0;
+  uint16_t test_pwm_us_ = 1500;
+  uint64_t test_until_us_ = 0;
 };
 
 }  // namespace asv
