@@ -81,3 +81,24 @@ def test_bench_test_reports_a_silent_firmware(tmp_path):
         os.close(master)
         os.close(slave)
     assert r.returncode == 1 and "does not answer" in r.stderr
+
+
+def test_calibrate_thrusters_finds_the_dead_band_and_writes_the_parameters(tmp_path):
+    # The user says "turns" at the 4th step forward (20 us) and the 3rd in reverse (15 us), on both
+    # thrusters, and confirms both endpoints: the dead band written is the widest non-turning offset.
+    answers = "y\n" + ("n\nn\nn\ny\n" + "n\nn\ny\n") * 2 + "y\n" * 4
+    with Sitl(tmp_path, lockstep=False) as fw:
+        link = f"serial://{fw.link_path}:921600"
+        r = subprocess.run([sys.executable, "-m", "companion", "calibrate", "thrusters", "--link", link, "--max", "1850"], input=answers, capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, r.stderr + r.stdout
+        res = json.loads(r.stdout[r.stdout.index("{"):])
+        assert res["deadband_us"] == 15.0 and res["parameters_written"] == {"PWM_DEADBAND": 15.0, "PWM_MIN": 1100.0, "PWM_MAX": 1850.0}
+        s = json.loads(companion("status", "--link", link, "--seconds", "2").stdout)
+        assert s["parameters"]["PWM_DEADBAND"] == 15.0 and s["parameters"]["PWM_MAX"] == 1850.0
+    assert "PWM_MAX 1850" in (tmp_path / "params.txt").read_text()  # persisted
+
+
+def test_calibrate_thrusters_refuses_without_confirmation(tmp_path):
+    with Sitl(tmp_path, lockstep=False) as fw:
+        r = subprocess.run([sys.executable, "-m", "companion", "calibrate", "thrusters", "--link", f"serial://{fw.link_path}:921600"], input="n\n", capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "not confirmed" in r.stderr

@@ -92,15 +92,18 @@ def cmd_status(a) -> int:
 def cmd_calibrate(a) -> int:
     import json
 
-    from .health import InspectError, calibrate_sbes
+    from .health import InspectError, calibrate_sbes, calibrate_thrusters
 
     try:
-        res = calibrate_sbes(a.link, a.seconds)
+        if a.what == "thrusters":
+            res = calibrate_thrusters(a.link, a.min, a.max)
+        else:
+            res = calibrate_sbes(a.link, a.seconds)
     except InspectError as e:
         print(f"error: {e}", file=sys.stderr)
-        return 1
+        return 2 if "not confirmed" in str(e) else 1
     print(json.dumps(res, indent=2))
-    return 0 if res["verdict"] == ["ok"] else 1
+    return 0 if res.get("verdict", ["ok"]) == ["ok"] else 1
 
 
 def cmd_bench_test(a) -> int:
@@ -140,7 +143,9 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--seconds", type=float, default=3.0)
     st.set_defaults(func=cmd_status)
     cal = sub.add_parser("calibrate", help="calibration checks against the firmware")
-    cal.add_argument("what", choices=["sbes"], help="sbes: echosounder rate, jitter and confidence")
+    cal.add_argument("what", choices=["sbes", "thrusters"], help="sbes: echosounder rate, jitter and confidence; thrusters: dead band and endpoints (interactive)")
+    cal.add_argument("--min", type=float, default=1100.0, help="thrusters: PWM endpoint for full reverse")
+    cal.add_argument("--max", type=float, default=1900.0, help="thrusters: PWM endpoint for full forward")
     cal.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
     cal.add_argument("--seconds", type=float, default=60.0)
     cal.set_defaults(func=cmd_calibrate)

@@ -176,3 +176,69 @@ def bench_test(url: str, power: float = 0.1, seconds: float = 2.0, confirmed: bo
         return {"power": power, "seconds": seconds, "thrusters": results}
     finally:
         link.close()
+
+
+def _param(link, name: str, timeout_s: float = 2.0) -> float | None:
+    link.param_request(name)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        for m in listen(link, 0.1)["params"].items():
+            if m[0] == name:
+                return m[1]
+    return None
+
+
+def calibrate_thrusters(url: str, pwm_min: float = 1100.0, pwm_max: float = 1900.0, step_us: float = 5.0, max_deadband_us: float = 100.0, ask=input, say=print) -> dict:
+    """Find the ESCs' dead band by stepping the pulse out of neutral (you say when
+    a thruster turns), confirm both endpoints with a short spin, and write
+    PWM_DEADBAND, PWM_MIN and PWM_MAX to the firmware. Props out of the water."""
+    def yes(q: str) -> bool:
+        try:
+            return ask(q).strip().lower() in ("y", "yes")
+        except EOFError:
+            return False
+
+    if not yes("Props out of the water and clear? [y/N] "):
+        raise InspectError("calibration not confirmed: nothing was spun")
+    link = open_link(url)
+    m = link.mod
+    try:
+        if not listen(link, 2.0)["heartbeats"]:
+            raise InspectError(f"the firmware does not answer on {url}")
+        neutral = _param(link, "PWM_NEUTRAL") or 1500.0
+
+        def spin(motor: int, pwm: float, seconds: float) -> None:
+            link.send(m.MAVLink_command_long_message(1, 1, m.MAV_CMD_DO_MOTOR_TEST, 0, motor, 1, pwm, seconds, 0, 0, 0))
+            listen(link, seconds + 0.2)
+
+        bands = []
+        for motor, name in ((1, "left"), (2, "right")):
+            for sign, direction in ((1, "forward"), (-1, "reverse")):
+                found = None
+                offset = step_us
+                while offset <= max_deadband_us:
+                    spin(motor, neutral + sign * offset, 0.8)
+                    if yes(f"{name} thruster, {direction}, {neutral + sign * offset:.0f} us: does it turn? [y/N] "):
+                        found = offset
+                        break
+                    offset += step_us
+                if found is None:
+                    raise InspectError(f"{name} thruster never turned {direction} within {max_deadband_us:g} us of neutral: check the ESC and its wiring")
+                bands.append(found - step_us)  # the last pulse that did not turn it
+                say(f"{name} {direction}: turns from {found:g} us off neutral")
+        deadband = max(bands)
+        for motor, name in ((1, "left"), (2, "right")):
+            for pwm in (pwm_max, pwm_min):
+                spin(motor, pwm, 0.5)
+                if not yes(f"{name} thruster at {pwm:.0f} us: full power, smooth? [y/N] "):
+                    raise InspectError(f"{name} thruster not smooth at {pwm:.0f} us: use an endpoint closer to neutral (--min/--max)")
+        written = {}
+        for name, value in (("PWM_DEADBAND", deadband), ("PWM_MIN", pwm_min), ("PWM_MAX", pwm_max)):
+            link.param_set(name, value)
+            back = _param(link, name)
+            if back is None or abs(back - value) > 1e-3:
+                raise InspectError(f"the firmware did not take {name} = {value:g} (reads {back})")
+            written[name] = back
+        return {"neutral_us": neutral, "deadband_us": deadband, "parameters_written": written}
+    finally:
+        link.close()
