@@ -9,7 +9,6 @@ world port, the companion link over its real pseudo-terminal.
 
 from __future__ import annotations
 
-import math
 import os
 import select
 import threading

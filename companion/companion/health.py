@@ -85,12 +85,17 @@ def sbes_figures(samples: list) -> dict:
     }
 
 
-def status(url: str, seconds: float = 3.0) -> dict:
+def hear(url: str, seconds: float) -> dict:
+    """Open the link, listen (parameters included), close."""
     link = open_link(url)
     try:
-        heard = listen(link, seconds, want_params=True)
+        return listen(link, seconds, want_params=True)
     finally:
         link.close()
+
+
+def status(url: str, seconds: float = 3.0) -> dict:
+    heard = hear(url, seconds)
     if not heard["heartbeats"] and not heard["samples"]:
         raise InspectError(f"the firmware does not answer on {url} (no heartbeat in {seconds:g} s): check the port, the baud rate and the power")
     s = heard["samples"]
@@ -112,11 +117,7 @@ def status(url: str, seconds: float = 3.0) -> dict:
 
 
 def calibrate_sbes(url: str, seconds: float = 60.0) -> dict:
-    link = open_link(url)
-    try:
-        heard = listen(link, seconds, want_params=True)
-    finally:
-        link.close()
+    heard = hear(url, seconds)
     if not heard["samples"]:
         raise InspectError(f"no samples from the firmware on {url} in {seconds:g} s")
     fig = sbes_figures(heard["samples"])

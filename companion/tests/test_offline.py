@@ -1,4 +1,3 @@
-import pytest
 
 from companion.cli import main as companion
 from companion.offline import bench
