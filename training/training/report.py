@@ -105,6 +105,8 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
         cfg = yaml.safe_load(cfg_path.read_text())
         row = {"dir": run, "variant": (cfg.get("world") or {}).get("variant", "gp"), "algo": cfg.get("algo", "sac"), "seed": cfg.get("seed", 0), "name": cfg.get("name", "")}
         row["key"] = "saclag" if row["algo"] == "saclag" else row["variant"]
+        if (cfg.get("world") or {}).get("randomization") not in (None, "none", "off"):
+            row["key"] += "-deployment"  # not a row of the paper's tables (they are without randomization)
         curve = run / "eval.csv"
         if curve.exists():
             with open(curve) as f:
