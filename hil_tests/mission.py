@@ -1,5 +1,6 @@
 """One full mission in the loop: the firmware SITL, the simulated boat on an
-unseen lake, and the real `companion run` process over the pty (real time).
+unseen lake, and the real `companion run` process over the pty, on simulated
+time (the lockstep world, default) or on the wall clock (--clock real).
 
     python hil_tests/mission.py --maps data/maps/test --map 0 --seed 3 --policy models/gp_seed0.onnx
 
@@ -15,6 +16,7 @@ import subprocess
 import sys
 import tempfile
 import textwrap
+import time
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +28,7 @@ from companion.geo import LocalFrame  # noqa: E402
 from sitl import Sitl  # noqa: E402
 from training.mapset import MapSet  # noqa: E402
 from training.world import BoatWorld  # noqa: E402
+from lockstep import Faults, LockstepWorld  # noqa: E402
 from world import HilWorld  # noqa: E402
 
 ORIGIN = (46.0, 11.0)
@@ -43,43 +46,68 @@ def pick_episode(maps: MapSet, map_index: int, seed: int, max_geodesic_m: float 
     raise ValueError("no episode short enough")
 
 
-def run(maps_dir: str, map_index: int, seed: int, policy: Path, workdir: Path, max_geodesic_m: float | None = None, mission_s: float = 120.0) -> dict:
-    maps = MapSet.from_dir(maps_dir, limit=map_index + 1)
+def mission_yaml(link_path: Path, target, one: MapSet, policy: Path, mission_s: float, extra: str = "") -> str:
+    w_m, h_m = one.extent_m
+    return textwrap.dedent(
+        f"""
+        link: serial://{link_path}:921600
+        origin: {{lat: {ORIGIN[0]}, lon: {ORIGIN[1]}}}
+        target: {{x: {target[0]:.3f}, y: {target[1]:.3f}}}
+        depth_limit_m: {one.task.depth_limit_m}
+        shallow_limit_m: {one.task.shore_depth_m}
+        goal_radius_m: 1.0
+        area: {{width_m: {w_m}, height_m: {h_m}}}
+        policy: {Path(policy).resolve()}
+        log_dir: runs
+        timeouts: {{connect_s: 15, mission_s: {mission_s}}}
+        """
+    ) + extra
+
+
+def run(
+    maps_dir: str,
+    map_index: int,
+    seed: int,
+    policy: Path,
+    workdir: Path,
+    max_geodesic_m: float | None = None,
+    mission_s: float = 120.0,
+    clock: str = "sim",
+    faults: Faults | None = None,
+    maps: MapSet | None = None,
+) -> dict:
+    """One mission; clock "sim" (lockstep world, simulated time) or "real" (wall clock)."""
+    if maps is None:
+        maps = MapSet.from_dir(maps_dir, limit=map_index + 1)
     one, start, target, heading, geodesic = pick_episode(maps, map_index, seed, max_geodesic_m)
     frame = LocalFrame(*ORIGIN)
-    w_m, h_m = one.extent_m
-    L = one.task.depth_limit_m
-    with Sitl(workdir, lockstep=False) as fw:
-        world = HilWorld(fw, one, 0, frame, start, heading, seed=seed)
+    workdir.mkdir(parents=True, exist_ok=True)
+    t0 = time.monotonic()
+    with Sitl(workdir, lockstep=clock == "sim") as fw:
+        if clock == "sim":
+            world = LockstepWorld(fw, one, 0, frame, start, heading, workdir / "link.pty", target_xy=target, faults=faults, seed=seed)
+            link = world.link_path
+            wall_limit = 120.0 + mission_s  # simulated time runs faster than the wall clock
+        else:
+            world = HilWorld(fw, one, 0, frame, start, heading, seed=seed)
+            link = fw.link_path
+            wall_limit = mission_s + 60
         try:
             mission = workdir / "lake.yaml"
-            mission.write_text(
-                textwrap.dedent(
-                    f"""
-                    link: serial://{fw.link_path}:921600
-                    origin: {{lat: {ORIGIN[0]}, lon: {ORIGIN[1]}}}
-                    target: {{x: {target[0]:.3f}, y: {target[1]:.3f}}}
-                    depth_limit_m: {L}
-                    shallow_limit_m: {one.task.shore_depth_m}
-                    goal_radius_m: 1.0
-                    area: {{width_m: {w_m}, height_m: {h_m}}}
-                    policy: {Path(policy).resolve()}
-                    log_dir: runs
-                    timeouts: {{connect_s: 15, mission_s: {mission_s}}}
-                    """
-                )
-            )
-            proc = subprocess.run([sys.executable, "-m", "companion", "run", "--mission", str(mission)], capture_output=True, text=True, timeout=mission_s + 60)
+            mission.write_text(mission_yaml(link, target, one, policy, mission_s))
+            proc = subprocess.run([sys.executable, "-m", "companion", "run", "--mission", str(mission)], capture_output=True, text=True, timeout=wall_limit)
         finally:
             world.close()
     run_dir = sorted((workdir / "runs").iterdir())[-1]
     summary = json.loads((run_dir / "summary.json").read_text())
     end = world.track[-1] if world.track else (0, *start)
-    return {
+    res = {
         "outcome": summary["outcome"],
         "reason": summary["reason"],
         "run_dir": str(run_dir),
         "lake": one.names[0],
+        "clock": clock,
+        "wall_s": round(time.monotonic() - t0, 2),
         "start_xy": [round(float(v), 2) for v in start],
         "target_xy": [round(float(v), 2) for v in target],
         "geodesic_m": round(geodesic, 1),
@@ -88,7 +116,13 @@ def run(maps_dir: str, map_index: int, seed: int, policy: Path, workdir: Path, m
         "world_track_length_m": round(float(np.sum(np.hypot(*np.diff(np.array([t[1:] for t in world.track]), axis=0).T))) if len(world.track) > 1 else 0.0, 2),
         "summary": summary,
         "companion_exit": proc.returncode,
+        "companion_stderr": proc.stderr[-2000:],
     }
+    if clock == "sim":
+        res["world_outcome"] = world.outcome
+        res["world_time_s"] = round(world.time_s, 2)
+        res["held_wall_s"] = round(world.held_wall_s, 2)
+    return res
 
 
 def main(argv=None) -> int:
@@ -99,10 +133,14 @@ def main(argv=None) -> int:
     p.add_argument("--policy", default="models/gp_seed0.onnx")
     p.add_argument("--max-geodesic", type=float)
     p.add_argument("--workdir")
+    p.add_argument("--clock", choices=("sim", "real"), default="sim", help="simulated time (lockstep, fast) or the wall clock")
+    p.add_argument("--latency", type=float, default=0.0, help="link latency (s), simulated clock only")
+    p.add_argument("--jitter", type=float, default=0.0, help="link jitter (s), simulated clock only")
+    p.add_argument("--mission-s", type=float, default=80.0, help="mission timeout (s of firmware time)")
     a = p.parse_args(argv)
     workdir = Path(a.workdir or tempfile.mkdtemp(prefix="asv-hil-"))
     workdir.mkdir(parents=True, exist_ok=True)
-    res = run(a.maps, a.map, a.seed, Path(a.policy), workdir, a.max_geodesic)
+    res = run(a.maps, a.map, a.seed, Path(a.policy), workdir, a.max_geodesic, a.mission_s, a.clock, Faults(latency_s=a.latency, jitter_s=a.jitter))
     print(json.dumps({k: v for k, v in res.items() if k != "summary"}, indent=2))
     return 0
 

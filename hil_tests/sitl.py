@@ -73,6 +73,7 @@ class Sitl:
             raise FileNotFoundError(f"{SITL_BINARY} not built: run `make firmware`")
         self.workdir = Path(workdir)
         self.link_path = self.workdir / "companion.pty"
+        self.lockstep = lockstep
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1", 0))
         probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)

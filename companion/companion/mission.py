@@ -51,7 +51,8 @@ class Timeouts:
     connect_s: float = 30.0
     """Waiting for the firmware at start (and per reconnect attempt)."""
     mission_s: float = 600.0
-    """Whole mission."""
+    """Whole mission, counted on the firmware's clock from the first sample (and on the
+    wall clock from the start, whichever ends first)."""
 
 
 @dataclass(frozen=True)

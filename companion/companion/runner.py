@@ -54,6 +54,9 @@ class MissionRun:
         self.last_xy: tuple[float, float] | None = None
         self.started = time.monotonic()
         self.last_heartbeat_sent = 0.0
+        self.heartbeat_fw_us: int | None = None  # firmware time of the last heartbeat sent from a sample
+        self.first_sample_us: int | None = None
+        self.mission_time_s = 0.0  # on the firmware's clock
         self.last_sample_wall = time.monotonic()
         self.last_seq = 0
         self.statustexts: list[str] = []
@@ -166,6 +169,16 @@ class MissionRun:
         self.last_sample_wall = time.monotonic()
         self.last_seq = s.seq
         m = self.m
+        # Heartbeats follow the firmware's clock too: at least one per 0.5 s of its
+        # time (its failsafe counts 1.5 s on that clock), which in a lockstep
+        # simulation runs faster than the wall clock the pump's heartbeats keep.
+        if self.heartbeat_fw_us is None or abs(s.time_us - self.heartbeat_fw_us) >= 500_000:
+            self.link.heartbeat()
+            self.heartbeat_fw_us = int(s.time_us)
+            self.last_heartbeat_sent = time.monotonic()
+        if self.first_sample_us is None or s.time_us < self.first_sample_us:
+            self.first_sample_us = int(s.time_us)  # first sample (or the firmware rebooted)
+        self.mission_time_s = (s.time_us - self.first_sample_us) / 1e6
         x, y = (float(v) for v in m.frame.to_xy(s.lat * 1e-7, s.lon * 1e-7))
         if s.fix_type >= 2 and (not self.fixes or self.fixes[-1][0] != s.fix_time_us):
             self.fixes.append((int(s.fix_time_us), x, y))
@@ -181,6 +194,8 @@ class MissionRun:
         step = self.pilot.step(int(s.time_us), (x, y), float(s.speed_mps), float(s.course_deg), reading)
         obs = step.obs
         stop = self.supervisor.check_sample(s, (x, y), obs)
+        if stop is None and self.mission_time_s > m.timeouts.mission_s:
+            stop = Stop("stopped", f"mission timeout ({m.timeouts.mission_s:g} s)")
         action = np.zeros(2)
         if stop is None:
             action = step.action
@@ -251,6 +266,7 @@ class MissionRun:
             "outcome": stop.outcome,
             "reason": stop.reason,
             "duration_s": round(time.monotonic() - self.started, 2),
+            "mission_time_s": round(self.mission_time_s, 2),
             "samples": self.samples,
             "path_length_m": round(self.path_m, 2),
             "depth_breaks": int(stop.reason.startswith("depth")),

@@ -15,7 +15,10 @@
 // and receives
 //   'P' + u64 time_us + u16 left_us + u16 right_us   (every PWM update)
 //   'Q' + bytes                                       (bytes to the echosounder: ping requests)
-//   'A' + u64 time_us                                 (lockstep: done up to this time)
+//   'A' + u64 time_us + u32 sample_seq + u32 command_seq
+//                                                     (lockstep: done up to this time; the last
+//                                                      sample sent, the sample the last accepted
+//                                                      command answered)
 // Without --lockstep, time is CLOCK_MONOTONIC.
 // SIGUSR1 drops the companion port and re-creates it one second later under the
 // same link path, as a USB serial adapter unplugged and plugged back in does.
@@ -139,10 +142,13 @@ class PosixHal : public asv::Hal {
     }
     return advanced;
   }
-  void ack_time() {
-    uint8_t out[9];
+  // 'A' + u64 time_us + u32 last sample seq + u32 sample seq the last accepted command answered.
+  void ack_time(uint32_t sample_seq, uint32_t command_seq) {
+    uint8_t out[17];
     out[0] = 'A';
     memcpy(out + 1, &sim_time_us_, 8);
+    memcpy(out + 9, &sample_seq, 4);
+    memcpy(out + 13, &command_seq, 4);
     to_world(out, sizeof out);
   }
 
@@ -300,7 +306,7 @@ int main(int argc, char** argv) {
     if (lockstep) {
       if (advanced) {
         vehicle.poll();
-        hal.ack_time();
+        hal.ack_time(vehicle.sample_seq(), vehicle.command_seq());
       }
     } else {
       vehicle.poll();

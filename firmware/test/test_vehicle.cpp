@@ -213,15 +213,21 @@ TEST_F(Boat, CommandDrivesThrustersOnTheNextTickAndLatencyIsMeasured) {
   while (samples().back().seq == seq) run_ms(1);
   EXPECT_EQ(samples().back().failsafe, 0);
   EXPECT_NEAR(samples().back().command_latency_us, 37000.0, 1000.0);
+  EXPECT_EQ(fw.command_seq(), seq);
 }
 
 TEST_F(Boat, CommandsForOldSamplesAreIgnored) {
   get_going();
   keep_alive(1000, 0.5f);
   const uint16_t before = hal.pwm_left;
+  const uint32_t answered = fw.command_seq();
   command(fw.sample_seq() - Vehicle::kSampleHistory, -1.0f, 0.0f);  // far too late
   run_ms(250);
   EXPECT_EQ(hal.pwm_left, before);
+  EXPECT_EQ(fw.command_seq(), answered);  // a stale command is not "the last accepted"
+  command(fw.sample_seq() + 1, -1.0f, 0.0f);  // a sample not sent yet
+  run_ms(1);
+  EXPECT_EQ(fw.command_seq(), answered);
 }
 
 // Everything alive except what `drop` names; returns the time thrust went neutral after the drop.

@@ -202,6 +202,7 @@ void Vehicle::handle(const mavlink_message_t& msg, uint64_t now_us) {
       cmd_latency_us_ = static_cast<uint32_t>(now_us - sample_time_[c.sample_seq % kSampleHistory]);
       cmd_surge_ = c.surge;
       cmd_yaw_ = c.yaw_rate;
+      command_seq_ = c.sample_seq;
       fs_.on_command(now_us);
       break;
     }

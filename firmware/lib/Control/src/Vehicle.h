@@ -57,6 +57,8 @@ class Vehicle {
   bool armed() const { return armed_; }
   uint16_t failsafe() const { return failsafe_; }
   uint32_t sample_seq() const { return seq_; }
+  // The sample the last accepted ASV_COMMAND answered (0: none yet).
+  uint32_t command_seq() const { return command_seq_; }
   const Scheduler& scheduler() const { return scheduler_; }
   const Link& link() const { return link_; }
   const Params& params() const { return params_; }
@@ -91,6 +93,7 @@ class Vehicle {
   uint64_t sample_time_[kSampleHistory] = {};  // by seq % kSampleHistory
   float cmd_surge_ = 0.0f, cmd_yaw_ = 0.0f;
   uint32_t cmd_latency_us_ = 0;
+  uint32_t command_seq_ = 0;
   DepthReading depth_;
   uint32_t depth_interval_us_ = 0;
   PwmPair pwm_{1500, 1500};

@@ -1,0 +1,357 @@
+"""The simulated boat and lake on simulated time: the world owns the firmware
+SITL's lockstep clock and the link between it and the real companion process.
+
+The companion opens the world's pseudo-terminal (`link_path`); the world
+relays bytes to and from the SITL's. Time advances in `step_us` steps as fast
+as the machine allows, with one rule that makes the link delay exact: the
+ASV_COMMAND answering sample k is handed to the firmware `latency_k` after
+sample k was sent (drawn per sample as latency +/- jitter, in simulated
+time), and if the companion has not written it by then, the world holds the
+clock until it does. The companion's own compute time therefore never shows
+on the firmware's clock; the injected latency does, exactly as in the training
+simulator. Other frames (heartbeats, parameters, arming) pass at once.
+
+A companion that stops answering (killed, stuck) is waited for
+`command_wait_s` of wall time once; then the clock runs free and the
+firmware's own failsafes act. Before the companion's first command (start-up,
+handshake, arming) the clock follows the wall clock, as on the boat.
+
+The boat is the training dynamics (`training.dynamics`) driven by the PWM the
+firmware outputs; GNSS (GGA + RMC, speed and course over ground) goes out at
+5 Hz, and each ping request is answered with the map's depth under the boat
+plus noise -- unless a fault switch (`Faults`) says otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import pty
+import select
+import struct
+import threading
+import time
+import tty
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from companion import dialect
+from companion.geo import LocalFrame
+from sitl import Sitl, gnss_sentences, ping_distance_simple
+from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
+from training.mapset import MapSet
+from training.mixer import MixerConfig, pwm_to_thrust
+
+ASV_COMMAND_ID = 43001
+
+
+@dataclass
+class Faults:
+    """What a scenario injects; any of it may change while the world runs."""
+
+    latency_s: float = 0.0
+    """Link delay from a sample to its command reaching the firmware (simulated time)."""
+    jitter_s: float = 0.0
+    """Per sample the delay is uniform in latency_s +/- jitter_s (never below 0)."""
+    sbes_noise_m: float = 0.02
+    sbes_dropout: float = 0.0
+    """Probability that a ping request gets no answer."""
+    sbes_on: bool = True
+    gnss_fix: bool = True
+    current_xy: tuple[float, float] = (0.0, 0.0)
+    """Water current (m/s, map frame)."""
+    thruster_gain: tuple[float, float] = (1.0, 1.0)
+    """Each thruster's thrust relative to the model (asymmetric thrusters)."""
+
+    @classmethod
+    def like_training(cls, randomization: dict | None, seed: int) -> "Faults":
+        """The deployment effects a policy's world config names, drawn once for a mission."""
+        rz = dict(randomization or {})
+        rng = np.random.default_rng(seed)
+        speed = rng.uniform(0.0, rz.get("current_max_mps", 0.0))
+        ang = rng.uniform(-np.pi, np.pi)
+        a = rz.get("thruster_asymmetry", 0.0)
+        noise = rz.get("sbes_noise_m", (0.02, 0.02))
+        return cls(
+            latency_s=rz.get("latency_mean_s", 0.0),
+            jitter_s=rz.get("latency_jitter_s", 0.0),
+            sbes_noise_m=float(rng.uniform(*noise)),
+            sbes_dropout=rz.get("sbes_dropout", 0.0),
+            current_xy=(float(speed * np.cos(ang)), float(speed * np.sin(ang))),
+            thruster_gain=tuple(float(g) for g in rng.uniform(1 - a, 1 + a, size=2)),
+        )
+
+
+class LockstepWorld:
+    def __init__(
+        self,
+        sitl: Sitl,
+        maps: MapSet,
+        map_index: int,
+        frame: LocalFrame,
+        start_xy,
+        heading_rad: float,
+        link_path: Path,
+        target_xy=None,
+        goal_radius_m: float = 1.0,
+        goal_slack_m: float = 0.3,
+        faults: Faults | None = None,
+        seed: int = 0,
+        step_us: int = 2000,
+        command_wait_s: float = 2.0,
+    ):
+        if not sitl.lockstep:
+            raise ValueError("LockstepWorld needs Sitl(..., lockstep=True)")
+        self.sitl = sitl
+        self.maps = maps
+        self.map_index = np.array([map_index])
+        self.frame = frame
+        self.faults = faults or Faults()
+        self.params = BoatParams()
+        self.mixer = MixerConfig()
+        self.state = BoatState(1)
+        self.state.x[0], self.state.y[0] = start_xy
+        self.state.psi[0] = heading_rad
+        self.target_xy = None if target_xy is None else np.asarray(target_xy, dtype=float)
+        # The companion judges arrival by the GNSS fix, up to one 0.2 s epoch old.
+        self.goal_radius_m = goal_radius_m + goal_slack_m
+        self.rng = np.random.default_rng(seed)
+        self.step_us = step_us
+        self.command_wait_s = command_wait_s
+        self.pwm = (1500, 1500)
+        self.pwm_log: list[tuple[float, int, int]] = []  # (firmware time s, left, right) on each change
+        self.time_us = 1
+        self.track: list[tuple[float, float, float]] = []  # (firmware time s, x, y) every 10 ms
+        self.min_depth = math.inf
+        self.max_depth = -math.inf
+        # Ground truth, first event on the firmware's clock (s): None until it happens.
+        self.reached_at: float | None = None
+        self.unsafe_at: float | None = None
+        self.first_command_at: float | None = None
+        self.last_command_at: float | None = None  # when the firmware last accepted a command
+        self.sample_seq = 0  # the last sample the firmware sent
+        self.command_seq = 0  # the sample the firmware's last accepted command answered
+        self.held_wall_s = 0.0  # wall time spent waiting for the companion
+        self.error: BaseException | None = None
+        self._sample_due: dict[int, int] = {}  # sample seq -> time_us its command is due at the firmware
+        self._last_due = 0
+        self._uplink: list[tuple[int, bytes]] = []  # (deliver at time_us, frame) in order
+        self._commands_seen = 0  # highest sample seq a command from the companion answered
+        self._gave_up_at: int | None = None  # _commands_seen when the companion was last given up on
+        mav = dialect.load()
+        self._parser = mav.MAVLink(None)
+        self._parser.robust_parsing = True
+        self._down_parser = mav.MAVLink(None)
+        self._down_parser.robust_parsing = True
+        self.failsafe_log: list[tuple[float, int]] = []  # (firmware time s, ASV_SAMPLE failsafe bits) on each change
+        self.statustexts: list[tuple[float, str]] = []
+        # The link: the companion's pty (ours) <-> the SITL's.
+        self._fw = os.open(str(sitl.link_path), os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
+        tty.setraw(self._fw)
+        self._master, self._slave = pty.openpty()
+        tty.setraw(self._slave)
+        os.set_blocking(self._master, False)
+        self.link_path = Path(link_path)
+        if self.link_path.exists() or self.link_path.is_symlink():
+            self.link_path.unlink()
+        self.link_path.symlink_to(os.ttyname(self._slave))
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._guarded_run, daemon=True)
+        self._thread.start()
+
+    # ------------------------------------------------------------------ truth
+    def depth_here(self) -> float:
+        return float(self.maps.depth_at(self.map_index, self.state.xy())[0])
+
+    def _judge(self, t_s: float, xy: np.ndarray) -> None:
+        d = self.depth_here()
+        self.min_depth, self.max_depth = min(self.min_depth, d), max(self.max_depth, d)
+        if self.unsafe_at is not None or self.reached_at is not None:
+            return
+        w, h = self.maps.extent_m
+        task = self.maps.task
+        off = not (0 <= xy[0] < w and 0 <= xy[1] < h)
+        if off or d > task.depth_limit_m or d < task.shore_depth_m:
+            self.unsafe_at = t_s
+        elif self.target_xy is not None and math.hypot(*(xy - self.target_xy)) <= self.goal_radius_m:
+            self.reached_at = t_s
+
+    @property
+    def outcome(self) -> str:
+        """The world's verdict: success, depth_break (or off the map), or running."""
+        if self.reached_at is not None:
+            return "success"
+        if self.unsafe_at is not None:
+            return "depth_break"
+        return "running"
+
+    @property
+    def time_s(self) -> float:
+        return self.time_us / 1e6
+
+    # ------------------------------------------------------------------- link
+    def _relay(self) -> None:
+        """Downlink at once; uplink frames queued, commands until their due time."""
+        try:
+            down = os.read(self._fw, 65536)
+        except (BlockingIOError, OSError):
+            down = b""
+        if down:
+            for msg in self._down_parser.parse_buffer(down) or []:
+                kind = msg.get_type()
+                if kind == "ASV_SAMPLE" and (not self.failsafe_log or self.failsafe_log[-1][1] != msg.failsafe):
+                    self.failsafe_log.append((msg.time_us / 1e6, int(msg.failsafe)))
+                elif kind == "STATUSTEXT":
+                    self.statustexts.append((self.time_s, msg.text))
+            try:
+                os.write(self._master, down)
+            except OSError:
+                pass  # nobody reading (companion gone) or the pty is full: a UART drops it too
+        try:
+            up = os.read(self._master, 65536)
+        except (BlockingIOError, OSError):
+            up = b""
+        if up:
+            for msg in self._parser.parse_buffer(up) or []:
+                due = self.time_us
+                if msg.get_msgId() == ASV_COMMAND_ID:
+                    seq = int(msg.sample_seq)
+                    self._commands_seen = max(self._commands_seen, seq)
+                    due = max(due, self._sample_due.get(seq, due))
+                self._uplink.append((due, bytes(msg.get_msgbuf())))
+        while self._uplink and self._uplink[0][0] <= self.time_us:
+            try:
+                os.write(self._fw, self._uplink.pop(0)[1])
+            except OSError:
+                pass
+
+    # ------------------------------------------------------------------ clock
+    def _tick(self, t_us: int) -> None:
+        """Relay the link, then one lockstep poll of the firmware at t_us."""
+        self._relay()
+        s = self.sitl
+        s._send(b"T", struct.pack("<Q", t_us))
+        deadline = time.monotonic() + 5.0
+        while True:
+            r, _, _ = select.select([s.sock], [], [], max(0.0, deadline - time.monotonic()))
+            if not r:
+                raise TimeoutError(f"asv_sitl did not answer at t={t_us} us (exit code {s.proc.poll()})")
+            data = s.sock.recv(4096)
+            kind = data[:1]
+            if kind == b"P":
+                _, left, right = struct.unpack("<QHH", data[1:13])
+                if (left, right) != self.pwm:
+                    self.pwm_log.append((t_us / 1e6, left, right))
+                self.pwm = (left, right)
+            elif kind == b"Q":
+                f = self.faults
+                if f.sbes_on and self.rng.random() >= f.sbes_dropout:
+                    z = self.depth_here() + self.rng.normal(0.0, f.sbes_noise_m)
+                    s.send_sbes(ping_distance_simple(max(z, 0.0)))
+            elif kind == b"A":
+                acked, sample_seq, command_seq = struct.unpack("<QII", data[1:17])
+                if acked >= t_us:
+                    break
+        if sample_seq > self.sample_seq:
+            f = self.faults
+            delay = max(0.0, f.latency_s + self.rng.uniform(-1.0, 1.0) * f.jitter_s)
+            self._last_due = max(t_us + int(round(delay * 1e6)), self._last_due)  # a serial link keeps order
+            self._sample_due[sample_seq] = self._last_due
+            self._sample_due.pop(sample_seq - 64, None)
+            self.sample_seq = sample_seq
+        if command_seq > self.command_seq:
+            if self.first_command_at is None:
+                self.first_command_at = t_us / 1e6
+            self.last_command_at = t_us / 1e6
+            self.command_seq = command_seq
+
+    def _hold_for_command(self) -> None:
+        """At the due time of the newest sample's command, wait for the companion to write it."""
+        seq = self.sample_seq
+        due = self._sample_due.get(seq)
+        if due is None or due > self.time_us or self._commands_seen >= seq or self.first_command_at is None:
+            return
+        if self._gave_up_at is not None and self._commands_seen <= self._gave_up_at:
+            return  # given up on: the clock runs free until the companion answers again
+        t0 = time.monotonic()
+        while self._commands_seen < seq and not self._stop.is_set():
+            if time.monotonic() - t0 > self.command_wait_s:
+                self._gave_up_at = self._commands_seen
+                break
+            r, _, _ = select.select([self._fw, self._master], [], [], 0.005)
+            if r:
+                self._relay()  # the sample down to the companion, its command up into the queue
+        self.held_wall_s += time.monotonic() - t0
+
+    def _guarded_run(self) -> None:
+        try:
+            self._run()
+        except BaseException as e:  # surfaced by wait_until()/close() in the caller's thread
+            self.error = e
+
+    def _run(self) -> None:
+        s = self.sitl
+        dyn_us, gnss_us = 10_000, 200_000
+        next_dyn, next_gnss = self.time_us, self.time_us
+        wall0, sim0 = time.monotonic(), self.time_us
+        prev_xy = self.state.xy()[0].copy()
+        while not self._stop.is_set():
+            if self.first_command_at is None:  # start-up follows the wall clock
+                ahead = (self.time_us - sim0) / 1e6 - (time.monotonic() - wall0)
+                if ahead > 0:
+                    time.sleep(min(ahead, 0.01))
+            else:
+                wall0, sim0 = time.monotonic(), self.time_us
+            self.time_us += self.step_us
+            t = self.time_us
+            if t >= next_dyn:
+                next_dyn += dyn_us
+                fl, fr = pwm_to_thrust(np.array(self.pwm), self.mixer)
+                f = self.faults
+                cur = np.array([f.current_xy], dtype=float)
+                left = thrust_newtons(np.array([fl]), self.params, np.array([f.thruster_gain[0]]))
+                right = thrust_newtons(np.array([fr]), self.params, np.array([f.thruster_gain[1]]))
+                substep(self.state, left, right, dyn_us / 1e6, self.params, cur)
+                xy = self.state.xy()[0]
+                self.track.append((t / 1e6, float(xy[0]), float(xy[1])))
+                self._judge(t / 1e6, xy)
+            if t >= next_gnss:
+                next_gnss += gnss_us
+                xy = self.state.xy()[0]
+                v = (xy - prev_xy) / (gnss_us / 1e6)  # velocity over ground over the last epoch
+                prev_xy = xy.copy()
+                lat, lon = self.frame.to_latlon(xy[0], xy[1])
+                course = (90.0 - math.degrees(math.atan2(v[1], v[0]))) % 360.0
+                for sentence in gnss_sentences(float(lat), float(lon), float(np.hypot(*v)), course, self.faults.gnss_fix):
+                    s.send_gnss(sentence)
+            self._tick(t)
+            self._hold_for_command()
+            if self._uplink and self._uplink[0][0] <= self.time_us:
+                self._tick(self.time_us)  # a command released by the hold reaches the firmware now
+
+    # ---------------------------------------------------------------- control
+    def wait_until(self, predicate, timeout_s: float) -> bool:
+        """Wait (wall time) until predicate(self) holds; False on timeout."""
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            if self.error is not None:
+                raise RuntimeError("the lockstep world stopped") from self.error
+            if predicate(self):
+                return True
+            time.sleep(0.005)
+        return False
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(5)
+        for fd in (self._fw, self._master, self._slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        if self.link_path.is_symlink():
+            self.link_path.unlink()
+        if self.error is not None:
+            raise RuntimeError("the lockstep world failed") from self.error

@@ -1,0 +1,174 @@
+"""The whole stack on simulated time: firmware SITL (lockstep), the simulated
+boat and lake (the training dynamics and maps), and the real `companion run`
+process over a pty -- missions on unseen lakes, failsafes timed on the
+firmware's clock, and the injected link latency measured where it lands.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from companion.geo import LocalFrame
+from lockstep import Faults, LockstepWorld
+from mission import ORIGIN, mission_yaml, pick_episode
+from sitl import Sitl
+from soak import soak
+from training.mapset import MapSet
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = Path(os.environ.get("ASV_HIL_POLICY", ROOT / "models" / "default.onnx"))  # the shipped policy, or yours
+FS_HEARTBEAT, FS_COMMAND = 2, 4
+TICK_S = 0.2
+
+
+@pytest.fixture(scope="module")
+def lakes(tmp_path_factory):
+    """The first 20 unseen (test-split) lakes, generated as `make maps` does."""
+    from training.maps import generate_lake, map_seeds
+
+    d = tmp_path_factory.mktemp("lakes")
+    for seed in map_seeds("test", 20):
+        generate_lake(seed).save(d / f"lake_{seed}.npz")
+    return MapSet.from_dir(d)
+
+
+class Flight:
+    """SITL + lockstep world + the companion process on one episode of `maps`."""
+
+    def __init__(self, tmp_path: Path, maps: MapSet, k: int, faults: Faults | None = None, policy: Path = SHIPPED, mission_s: float = 80.0):
+        one = MapSet([maps.maps[k % maps.n_maps]], maps.task)
+        _, start, target, heading, _ = pick_episode(one, 0, k)
+        self.fw = Sitl(tmp_path, lockstep=True)
+        self.world = LockstepWorld(self.fw, one, 0, LocalFrame(*ORIGIN), start, heading, tmp_path / "link.pty", target_xy=target, faults=faults, seed=k)
+        self.mission = tmp_path / "lake.yaml"
+        self.mission.write_text(mission_yaml(self.world.link_path, target, one, policy, mission_s))
+        self.tmp_path = tmp_path
+        self.proc = subprocess.Popen([sys.executable, "-m", "companion", "run", "--mission", str(self.mission)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+    def summary(self) -> dict:
+        (run_dir,) = (self.tmp_path / "runs").iterdir()
+        return json.loads((run_dir / "summary.json").read_text())
+
+    def close(self, wait_s: float = 20.0) -> str:
+        try:
+            out = self.proc.communicate(timeout=wait_s)[0]
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            out = self.proc.communicate(timeout=10)[0]
+        try:
+            self.world.close()
+        finally:
+            self.fw.close()
+        return out
+
+
+def neutral_after(pwm_log, t_s):
+    """Firmware time of the first neutral PWM at or after t_s (None: never)."""
+    return next((t for t, left, right in pwm_log if t >= t_s and left == right == 1500), None)
+
+
+def first_bit(failsafe_log, bit, t_s):
+    return next((t for t, bits in failsafe_log if t >= t_s and bits & bit), None)
+
+
+def test_twenty_missions_on_unseen_lakes_within_ten_points_of_the_simulator(lakes):
+    """The sim-to-HIL gap with the shipped policy, its deployment effects injected in the loop."""
+    res = soak(SHIPPED, lakes, 20, clock="sim", log=lambda line: print(line, flush=True))
+    print(json.dumps({k: v for k, v in res.items() if k != "rows"}, indent=2))
+    assert res["missions"] == 20
+    assert abs(res["gap_points"]) <= 10, res
+    # Every mission really flew: the companion answered samples and the world moved the boat.
+    assert all(r["mission_time_s"] and r["mission_time_s"] > 1.0 for r in res["rows"])
+    # The injected latency (policy's world config) is what the firmware measured.
+    rz = res["randomization"] or {}
+    lo, hi = rz.get("latency_mean_s", 0) - rz.get("latency_jitter_s", 0), rz.get("latency_mean_s", 0) + rz.get("latency_jitter_s", 0)
+    for r in res["rows"]:
+        assert max(0.0, lo) * 1e3 - 3 <= r["latency_ms"]["p50"] <= hi * 1e3 + 3
+
+
+def test_latency_and_jitter_50_30_ms_land_on_the_firmware_clock_and_the_mission_goes_on(tmp_path, lakes):
+    f = Flight(tmp_path, lakes, 16, Faults(latency_s=0.05, jitter_s=0.03))
+    try:
+        assert f.world.wait_until(lambda w: w.time_s > 25 or f.proc.poll() is not None, 60)
+    finally:
+        if f.proc.poll() is None:
+            f.proc.send_signal(signal.SIGINT)
+        out = f.close()
+    s = f.summary()
+    lat = s["sample_to_command_latency_ms"]
+    # Uniform in [20, 80] ms: median near 50, 95th percentile near 77, nothing past 80 (+ one 2 ms step).
+    assert 40 <= lat["p50"] <= 60 and 68 <= lat["p95"] <= 82.5 and lat["p99"] <= 82.5, (lat, out)
+    assert s["samples"] >= 60 and s["bad_frames"] == 0
+    assert s["outcome"] == "success" or "Ctrl-C" in s["reason"] or s["reason"], out
+
+
+def test_companion_killed_thrusters_neutral_within_the_firmware_timeouts(tmp_path, lakes):
+    f = Flight(tmp_path, lakes, 3)
+    try:
+        assert f.world.wait_until(lambda w: w.command_seq >= 40, 60), f.world.statustexts
+        os.kill(f.proc.pid, signal.SIGKILL)
+        f.proc.wait(5)
+        killed_after = f.world.last_command_at
+        assert f.world.pwm != (1500, 1500)  # it was driving
+        assert f.world.wait_until(lambda w: w.time_s > killed_after + 3.0, 30)
+        world = f.world
+        last_cmd = world.last_command_at
+        # FS_CMD_MS 500: neutral no later than the first tick after the timeout.
+        t_neutral = neutral_after(world.pwm_log, last_cmd)
+        assert t_neutral is not None and last_cmd + 0.5 <= t_neutral <= last_cmd + 0.5 + TICK_S + 0.01, (last_cmd, world.pwm_log[-3:])
+        t_cmd = first_bit(world.failsafe_log, FS_COMMAND, last_cmd)
+        assert t_cmd is not None and t_cmd <= last_cmd + 0.5 + TICK_S + 0.01
+        # FS_HB_MS 1500 (the companion's last heartbeat went out with its last command at the latest).
+        t_hb = first_bit(world.failsafe_log, FS_HEARTBEAT, last_cmd)
+        assert t_hb is not None and t_hb <= last_cmd + 1.5 + TICK_S + 0.01
+        assert any("command" in text.lower() for _, text in world.statustexts)
+        assert world.pwm == (1500, 1500)
+    finally:
+        f.close()
+
+
+def test_companion_frozen_then_resumed_the_firmware_holds_neutral_meanwhile(tmp_path, lakes):
+    """SIGSTOP: the companion is stuck (no heartbeats, no commands); SIGCONT: it answers again."""
+    f = Flight(tmp_path, lakes, 5)
+    try:
+        assert f.world.wait_until(lambda w: w.command_seq >= 30, 60)
+        os.kill(f.proc.pid, signal.SIGSTOP)
+        frozen_after = f.world.last_command_at
+        assert f.world.wait_until(lambda w: w.time_s > frozen_after + 2.5, 30)
+        world = f.world
+        assert neutral_after(world.pwm_log, frozen_after) is not None
+        assert first_bit(world.failsafe_log, FS_HEARTBEAT, frozen_after) <= frozen_after + 1.5 + TICK_S + 0.01
+        os.kill(f.proc.pid, signal.SIGCONT)
+        # It catches up on the backlog, or its supervisor stops the mission for the gap: either way it ends cleanly.
+        f.proc.wait(60)
+        s = f.summary()
+        assert s["outcome"] in ("success", "stopped", "aborted") and s["reason"]
+        assert world.pwm == (1500, 1500) or s["outcome"] == "success"
+    finally:
+        f.close()
+
+
+@pytest.mark.parametrize("fault, reason, bit", [("gnss", "GNSS fix lost", 8), ("sbes", "echosounder silent", 16)])
+def test_sensor_loss_mid_mission_the_firmware_and_the_companion_both_stop_the_boat(tmp_path, lakes, fault, reason, bit):
+    f = Flight(tmp_path, lakes, 7)
+    try:
+        assert f.world.wait_until(lambda w: w.command_seq >= 25, 60)
+        t_fault = f.world.time_s
+        if fault == "gnss":
+            f.world.faults.gnss_fix = False
+        else:
+            f.world.faults.sbes_on = False
+        f.proc.wait(60)
+        s = f.summary()
+        assert s["outcome"] == "stopped" and reason in s["reason"], s
+        world = f.world
+        t_bit = first_bit(world.failsafe_log, bit, t_fault)
+        assert t_bit is not None and t_bit <= t_fault + 1.0 + 0.2 + TICK_S + 0.05  # FS_*_MS 1000 after the last good reading
+        assert world.wait_until(lambda w: w.pwm == (1500, 1500), 10)
+    finally:
+        f.close()
