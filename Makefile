@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.stamp-install
 MAPS   := data/maps/.stamp
 
-.PHONY: setup test test-python test-firmware firmware firmware-deps firmware-bench fuzz demo maps bench difficulty gp-vs-exact clean
+.PHONY: setup test test-python test-firmware firmware firmware-deps sitl firmware-bench fuzz demo maps bench difficulty gp-vs-exact clean
 
 $(STAMP): companion/pyproject.toml training/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -38,7 +38,7 @@ firmware-deps:
 	tools/ensure_debs.sh $(FW_DEBS)
 
 firmware: setup firmware-deps
-	cmake -S firmware -B $(FW_BUILD) -G Ninja -DASV_PYTHON=$(abspath $(PY)) > /dev/null
+	cmake -S firmware -B $(FW_BUILD) -G Ninja -DASV_PYTHON=$(abspath $(PY)) -DASV_REQUIRE_TESTS=ON > /dev/null
 	cmake --build $(FW_BUILD)
 
 # Every parser fuzzed for 1,000,000 executions under ASan + UBSan.
@@ -53,7 +53,18 @@ test-firmware: firmware
 	firmware/xtensa/build.sh build/xtensa $(FW_BUILD)/mavlink | tail -1
 	tools/fuzz.sh 20000
 
-demo: setup $(MAPS)
+# Just the firmware SITL (what the demo needs): CMake, Ninja and a C++ compiler.
+sitl: setup
+	tools/ensure_debs.sh cmake ninja-build g++
+	cmake -S firmware -B $(FW_BUILD) -G Ninja -DASV_PYTHON=$(abspath $(PY)) > /dev/null
+	cmake --build $(FW_BUILD) --target asv_sitl
+
+# The whole stack on an unseen simulated lake: firmware SITL + simulated boat + `companion run
+# --mission missions/demo.yaml` with the shipped policy (exit 1 = the mission failed, still a demo);
+# then the simulator's picture of two baseline controllers on the same lakes.
+DEMO_FLIGHT := --mission missions/demo.yaml --lake data/maps/test/lake_900016.npz --start 21.74 35.17 --heading 144.7
+demo: setup $(MAPS) sitl
+	$(PY) hil_tests/fly.py $(DEMO_FLIGHT); test $$? -le 1
 	$(PY) -m training demo --maps data/maps/test --out runs/demo
 
 bench: setup $(MAPS)

@@ -43,13 +43,20 @@ target_include_directories(asv_core SYSTEM PUBLIC "${ASV_MAVLINK_DIR}" "${ASV_MA
 add_dependencies(asv_core asv_mavlink)
 
 enable_testing()
-find_package(GTest REQUIRED)
-file(GLOB ASV_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test/test_*.cpp")
-add_executable(asv_unit_tests ${ASV_TEST_SOURCES})
-target_link_libraries(asv_unit_tests PRIVATE asv_core GTest::gtest_main)
-target_compile_definitions(asv_unit_tests PRIVATE ASV_ROOT="${ASV_ROOT}")
-include(GoogleTest)
-gtest_discover_tests(asv_unit_tests)
+# The unit tests need GoogleTest (make test installs it); the SITL alone (make demo) does not.
+find_package(GTest)
+if(GTest_FOUND)
+  file(GLOB ASV_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test/test_*.cpp")
+  add_executable(asv_unit_tests ${ASV_TEST_SOURCES})
+  target_link_libraries(asv_unit_tests PRIVATE asv_core GTest::gtest_main)
+  target_compile_definitions(asv_unit_tests PRIVATE ASV_ROOT="${ASV_ROOT}")
+  include(GoogleTest)
+  gtest_discover_tests(asv_unit_tests)
+elseif(ASV_REQUIRE_TESTS)
+  message(FATAL_ERROR "GoogleTest not found: install libgtest-dev (make firmware-deps)")
+else()
+  message(STATUS "GoogleTest not found: building without asv_unit_tests")
+endif()
 
 # SITL: the real core on a POSIX HAL (pty companion link, UDP world port).
 add_executable(asv_sitl sitl/sitl_main.cpp)

@@ -6,7 +6,8 @@ relays bytes to and from the SITL's. Time advances in `step_us` steps as fast
 as the machine allows, with one rule that makes the link delay exact: the
 ASV_COMMAND answering sample k is handed to the firmware `latency_k` after
 sample k was sent (drawn per sample as latency +/- jitter, in simulated
-time), and if the companion has not written it by then, the world holds the
+time; the firmware's io task reads it at the next step, so measured latencies
+are the injected ones plus one `step_us`), and if the companion has not written it by then, the world holds the
 clock until it does. The companion's own compute time therefore never shows
 on the firmware's clock; the injected latency does, exactly as in the training
 simulator. Other frames (heartbeats, parameters, arming) pass at once.
@@ -327,9 +328,7 @@ class LockstepWorld:
                 for sentence in gnss_sentences(float(lat), float(lon), float(np.hypot(*v)), course, self.faults.gnss_fix):
                     s.send_gnss(sentence)
             self._tick(t)
-            self._hold_for_command()
-            if self._uplink and self._uplink[0][0] <= self.time_us:
-                self._tick(self.time_us)  # a command released by the hold reaches the firmware now
+            self._hold_for_command()  # the firmware's 1 kHz io task takes it at the next step
 
     # ---------------------------------------------------------------- control
     def wait_until(self, predicate, timeout_s: float) -> bool:

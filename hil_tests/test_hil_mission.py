@@ -1,4 +1,4 @@
-"""A whole mission in the loop: firmware SITL, simulated boat and lake, the real companion (real time)."""
+"""A whole mission in the loop on the wall clock: firmware SITL (real time), simulated boat and lake, the real companion."""
 
 from pathlib import Path
 
@@ -20,7 +20,7 @@ def test_maps(tmp_path_factory):
 
 
 def test_mission_on_an_unseen_lake_ends_and_agrees_with_the_world(tmp_path, test_maps):
-    res = run(str(test_maps), 0, seed=3, policy=ROOT / "models" / "gp_seed0.onnx", workdir=tmp_path, max_geodesic_m=22, mission_s=60)
+    res = run(str(test_maps), 0, seed=3, policy=ROOT / "models" / "gp_seed0.onnx", workdir=tmp_path, max_geodesic_m=22, mission_s=60, clock="real")
     s = res["summary"]
     assert res["world_track_length_m"] > 0.5  # the policy's commands moved the simulated boat
     assert s["samples"] > 10 and s["compute_ms"]["p99"] < 50

@@ -97,13 +97,17 @@ ALLOWED = {
 BELIEF_KEYS = {"cell_size_m", "lengthscale_m", "sigma_sbes_m", "prior_mean_m", "prior_var", "delta", "extrapolation_step_m", "extrapolation_confidence"}
 
 
-def parse_link(url: Any, where: str, problems: list[str]) -> LinkSpec | None:
+def parse_link(url: Any, where: str, problems: list[str], base: Path | None = None) -> LinkSpec | None:
+    """A link URL; a relative serial device path is relative to `base` (the mission's folder)."""
     if not isinstance(url, str) or not LINK_RE.match(url.strip()):
         problems.append(f"{where}: expected serial:///dev/ttyUSB0:921600, udpin://HOST:PORT, udpout://HOST:PORT or tcp://HOST:PORT, got {url!r}")
         return None
     m = LINK_RE.match(url.strip())
     if m.group("dev"):
-        return LinkSpec(url, "serial", device=m.group("dev"), baud=int(m.group("baud") or 921600))
+        dev = m.group("dev")
+        if base is not None and not Path(dev).is_absolute():
+            dev = str((base / dev).resolve())
+        return LinkSpec(url, "serial", device=dev, baud=int(m.group("baud") or 921600))
     port = int(m.group("port"))
     if not 0 < port < 65536:
         problems.append(f"{where}: port {port} out of range")
@@ -183,7 +187,7 @@ def load_mission(path: str | Path) -> Mission:
 
     link = None
     if "link" in raw:
-        link = parse_link(raw["link"], "link", problems)
+        link = parse_link(raw["link"], "link", problems, Path(path).resolve().parent)
     else:
         problems.append("link: required")
     frame = None
