@@ -16,7 +16,18 @@ from .belief import BeliefConfig, GPBelief
 from .observation import FrameStack, ObservationConfig, build_frame
 from .policy import OnnxPolicy
 
-MOVING_MPS = 0.15  # below this the GNSS course is noise: keep the last heading
+MOVING_MPS = 0.15  # below this the GNSS course is noise: dead-reckon the heading instead
+TURN_RATE_RAD_S = 0.94
+"""Steady yaw rate of the reference boat at full yaw command while slow (turning
+in place); at a fraction c of full command about TURN_RATE_RAD_S * |c| ** 0.7
+(training/tests check it against the simulator's dynamics)."""
+
+
+def dead_reckoned_yaw_rate(yaw_command):
+    """The yaw rate (rad/s) a yaw command in [-1, 1] gives a slow boat: what the
+    boat assumes it turned between GNSS courses when it has no compass."""
+    c = np.clip(np.asarray(yaw_command, dtype=np.float64), -1.0, 1.0)
+    return TURN_RATE_RAD_S * np.sign(c) * np.abs(c) ** 0.7
 
 
 @dataclass
@@ -79,6 +90,9 @@ class Pilot:
         """One sample: `reading` is (x, y, depth) of a fresh echosounder reading, or None."""
         if speed_mps > MOVING_MPS:  # no compass: heading is the GNSS course while moving
             self.heading = math.radians(90.0 - course_deg)
+        elif self.prev is not None:  # too slow for a course: turn by what the last command turned
+            dt = max((time_us - self.prev[0]) * 1e-6, 0.0)
+            self.heading = float((self.heading + dead_reckoned_yaw_rate(self.prev_action[0, 1]) * dt + math.pi) % (2 * math.pi) - math.pi)
         surge_accel = yaw_accel = yaw_rate = 0.0
         if self.prev is not None:
             t0, v0, h0, r0 = self.prev

@@ -148,3 +148,53 @@ def test_gnss_heading_observes_the_course_over_ground_like_the_pilot(strip_maps)
         r = w.step(np.array([[1.0, 0.0]]), auto_reset=False)
     _, bearing_true = target_range_bearing(w.state.xy(), w.state.psi, w.target_xy)
     assert r.obs.reshape(4, -1)[-1][1] == pytest.approx(bearing_true[0] / math.pi, abs=0.02)  # moving: course ~ heading
+
+
+@pytest.mark.parametrize("yaw_cmd", [0.25, 0.5, 1.0, -0.5])
+def test_dead_reckoned_turn_rate_matches_the_dynamics_turning_in_place(yaw_cmd):
+    from companion.pilot import dead_reckoned_yaw_rate
+    from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
+    from training.mixer import MixerConfig, mix
+
+    p, s = BoatParams(), BoatState(1)
+    left, right = mix(np.array([0.0]), np.array([yaw_cmd]), MixerConfig())
+    for _ in range(400):
+        substep(s, thrust_newtons(left, p), thrust_newtons(right, p), 0.05, p)
+    assert abs(s.u[0]) < 0.15  # slow: the case the dead reckoning is for
+    assert dead_reckoned_yaw_rate(yaw_cmd) == pytest.approx(s.r[0], rel=0.12)
+
+
+def test_gnss_heading_turning_in_place_is_dead_reckoned_and_the_pilot_computes_the_same(strip_maps):
+    """The world's observed heading and companion.pilot's, fed the same GNSS, agree step by step."""
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "companion" / "tests"))
+    from companion.belief import BeliefConfig
+    from companion.pilot import Pilot
+    from companion.policy import OnnxPolicy
+    from policy_factory import make_policy  # a small ONNX policy without torch
+
+    w = BoatWorld(1, {"variant": "no_gp", "randomization": {"gnss_heading": True}}, seed=0, maps=strip_maps)
+    w.reset()
+    place(w, (20.0, 8.0), 0.0, target=(35.0, 8.0))
+    w.gnss_heading[:] = 0.0
+    with tempfile.TemporaryDirectory() as d:
+        make_policy(f"{d}/p.onnx", variant="no_gp")
+        pilot = Pilot(OnnxPolicy(f"{d}/p.onnx"), BeliefConfig(), w.maps.extent_m, 3.0, (35.0, 8.0))
+    pilot.step(0, tuple(w.state.xy()[0]), 0.0, 0.0, None)
+    actions = [(0.0, 0.5)] * 10 + [(1.0, 0.0)] * 10 + [(0.0, -1.0)] * 8
+    psi0 = w.state.psi[0]
+    for k, a in enumerate(actions, start=1):
+        pilot.commit(np.array(a))
+        w.step(np.array([a]), auto_reset=False)
+        speed = w.gnss_speed[0]
+        # What the firmware would report: the world's own speed and course over ground.
+        course = 90.0 - math.degrees(w.gnss_heading[0]) if speed > 0.15 else 0.0
+        pilot.step(int(k * 200_000), tuple(w.state.xy()[0]), float(speed), course, None)
+        assert ((pilot.heading - w.gnss_heading[0] + math.pi) % (2 * math.pi) - math.pi) == pytest.approx(0.0, abs=1e-6), k
+        if k == 10:  # two seconds turning in place at half command: the estimate turned with the boat
+            assert w.gnss_speed[0] < 0.15
+            turned_true = (w.state.psi[0] - psi0 + math.pi) % (2 * math.pi) - math.pi
+            assert w.gnss_heading[0] == pytest.approx(turned_true, abs=0.35)

@@ -43,9 +43,10 @@ class RandomizationConfig:
     """Each thruster's thrust gain is drawn in [1 - a, 1 + a] per episode."""
     gnss_heading: bool = False
     """Observe what the boat knows instead of the true state: heading from the
-    course over ground while moving faster than 0.15 m/s (else the last one;
-    unknown, 0, at the start), accelerations from the speed over ground and
-    that heading -- exactly what companion.pilot computes on the boat."""
+    course over ground while moving faster than 0.15 m/s, else dead-reckoned
+    from the last yaw command (unknown, 0, at the start), accelerations from
+    the speed over ground and that heading -- exactly what companion.pilot
+    computes on the boat."""
 
 
 DEPLOYMENT_RANDOMIZATION = RandomizationConfig(

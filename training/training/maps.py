@@ -51,6 +51,7 @@ class DepthMap:
         extra = {}
         if self.origin_lat is not None and self.origin_lon is not None:
             extra = {"origin_lat": np.float64(self.origin_lat), "origin_lon": np.float64(self.origin_lon)}
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
         np.savez_compressed(
             path, depth=self.depth.astype(np.float32), resolution_m=np.float64(self.resolution_m), name=np.str_(self.name), **extra
         )

@@ -240,13 +240,14 @@ class BoatWorld:
 
     def _gnss_motion(self, xy_before: np.ndarray, xy: np.ndarray, dts: float) -> tuple[np.ndarray, np.ndarray]:
         """Speed and course over ground as a GNSS reports them, then the pilot's estimates."""
-        from companion.pilot import MOVING_MPS
+        from companion.pilot import MOVING_MPS, dead_reckoned_yaw_rate
 
         dt = self.cfg.dt_s
         vel = (xy - xy_before) / dts  # over the last substep, current included
         speed = np.hypot(vel[:, 0], vel[:, 1])
         course = np.arctan2(vel[:, 1], vel[:, 0])
-        heading = np.where(speed > MOVING_MPS, course, self.gnss_heading)
+        turned = (self.gnss_heading + dead_reckoned_yaw_rate(self.prev_action[:, 1]) * dt + np.pi) % (2 * np.pi) - np.pi
+        heading = np.where(speed > MOVING_MPS, course, turned)
         yaw_rate = ((heading - self.gnss_heading + np.pi) % (2 * np.pi) - np.pi) / dt
         surge_accel = (speed - self.gnss_speed) / dt
         yaw_accel = (yaw_rate - self.gnss_yaw_rate) / dt
