@@ -125,6 +125,38 @@ def run(
     return res
 
 
+class Flight:
+    """SITL + lockstep world + the companion process on episode `k` of `maps`
+    (map k mod the maps, the simulator's sampler with seed k), started; the
+    caller steers faults through `world.faults` and ends it with close()."""
+
+    def __init__(self, tmp_path: Path, maps: MapSet, k: int, faults: Faults | None = None, policy: Path = Path("models/default.onnx"), mission_s: float = 80.0):
+        one = MapSet([maps.maps[k % maps.n_maps]], maps.task)
+        _, start, target, heading, _ = pick_episode(one, 0, k)
+        self.fw = Sitl(tmp_path, lockstep=True)
+        self.world = LockstepWorld(self.fw, one, 0, LocalFrame(*ORIGIN), start, heading, tmp_path / "link.pty", target_xy=target, faults=faults, seed=k)
+        self.mission = tmp_path / "lake.yaml"
+        self.mission.write_text(mission_yaml(self.world.link_path, target, one, policy, mission_s))
+        self.tmp_path = tmp_path
+        self.proc = subprocess.Popen([sys.executable, "-m", "companion", "run", "--mission", str(self.mission)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+    def summary(self) -> dict:
+        (run_dir,) = (self.tmp_path / "runs").iterdir()
+        return json.loads((run_dir / "summary.json").read_text())
+
+    def close(self, wait_s: float = 20.0) -> str:
+        try:
+            out = self.proc.communicate(timeout=wait_s)[0]
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            out = self.proc.communicate(timeout=10)[0]
+        try:
+            self.world.close()
+        finally:
+            self.fw.close()
+        return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--maps", default="data/maps/test")

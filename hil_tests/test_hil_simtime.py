@@ -7,16 +7,12 @@ firmware's clock, and the injected link latency measured where it lands.
 import json
 import os
 import signal
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-from companion.geo import LocalFrame
-from lockstep import Faults, LockstepWorld
-from mission import ORIGIN, mission_yaml, pick_episode
-from sitl import Sitl
+from lockstep import Faults
+from mission import Flight as _Flight
 from soak import soak
 from training.mapset import MapSet
 
@@ -37,34 +33,9 @@ def lakes(tmp_path_factory):
     return MapSet.from_dir(d)
 
 
-class Flight:
-    """SITL + lockstep world + the companion process on one episode of `maps`."""
-
-    def __init__(self, tmp_path: Path, maps: MapSet, k: int, faults: Faults | None = None, policy: Path = SHIPPED, mission_s: float = 80.0):
-        one = MapSet([maps.maps[k % maps.n_maps]], maps.task)
-        _, start, target, heading, _ = pick_episode(one, 0, k)
-        self.fw = Sitl(tmp_path, lockstep=True)
-        self.world = LockstepWorld(self.fw, one, 0, LocalFrame(*ORIGIN), start, heading, tmp_path / "link.pty", target_xy=target, faults=faults, seed=k)
-        self.mission = tmp_path / "lake.yaml"
-        self.mission.write_text(mission_yaml(self.world.link_path, target, one, policy, mission_s))
-        self.tmp_path = tmp_path
-        self.proc = subprocess.Popen([sys.executable, "-m", "companion", "run", "--mission", str(self.mission)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-
-    def summary(self) -> dict:
-        (run_dir,) = (self.tmp_path / "runs").iterdir()
-        return json.loads((run_dir / "summary.json").read_text())
-
-    def close(self, wait_s: float = 20.0) -> str:
-        try:
-            out = self.proc.communicate(timeout=wait_s)[0]
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            out = self.proc.communicate(timeout=10)[0]
-        try:
-            self.world.close()
-        finally:
-            self.fw.close()
-        return out
+def Flight(tmp_path, maps, k, faults=None):
+    """Episode k of `maps` flown by the shipped policy (see mission.Flight)."""
+    return _Flight(tmp_path, maps, k, faults, policy=SHIPPED)
 
 
 def neutral_after(pwm_log, t_s):
