@@ -30,6 +30,28 @@ def dead_reckoned_yaw_rate(yaw_command):
     return TURN_RATE_RAD_S * np.sign(c) * np.abs(c) ** 0.7
 
 
+def _wrap(a):
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def estimate_heading(heading, known, speed_mps, course_rad, last_action, dt_s):
+    """The heading a boat without a compass knows (vectorized over boats).
+
+    Between samples it turns by what the last command turns (dead reckoning).
+    When it moves faster than MOVING_MPS, the GNSS course fixes it -- or the
+    course plus 180 degrees, for a boat going astern: whichever is nearer the
+    dead-reckoned heading once the heading is known, else the one the last
+    surge command's sign says. Returns (heading, known)."""
+    last_action = np.asarray(last_action, dtype=np.float64).reshape(-1, 2)
+    predicted = _wrap(np.asarray(heading, dtype=np.float64) + dead_reckoned_yaw_rate(last_action[:, 1]) * dt_s)
+    course = np.asarray(course_rad, dtype=np.float64)
+    astern = _wrap(course + np.pi)
+    nearer_astern = np.abs(_wrap(astern - predicted)) < np.abs(_wrap(course - predicted))
+    use_astern = np.where(known, nearer_astern, last_action[:, 0] < 0)
+    moving = np.asarray(speed_mps) > MOVING_MPS
+    return np.where(moving, np.where(use_astern, astern, course), predicted), np.asarray(known) | moving
+
+
 @dataclass
 class PilotStep:
     obs: np.ndarray  # (obs_size,) float32
@@ -63,7 +85,8 @@ class Pilot:
             self.seed_belief(*prior_depth)
         self.frames = FrameStack(self.obs_cfg, 1)
         self.target = np.array([target_xy], dtype=np.float64)
-        self.heading = 0.0
+        self.heading = 0.0  # unknown until the boat first moves
+        self.heading_known = False
         self.depth = depth_limit_m / 2  # until the first reading
         self.prev: tuple[int, float, float, float] | None = None  # time_us, speed, heading, yaw rate
         self.prev_action = np.zeros((1, 2))
@@ -88,11 +111,10 @@ class Pilot:
 
     def step(self, time_us: int, xy: tuple[float, float], speed_mps: float, course_deg: float, reading: tuple[float, float, float] | None) -> PilotStep:
         """One sample: `reading` is (x, y, depth) of a fresh echosounder reading, or None."""
-        if speed_mps > MOVING_MPS:  # no compass: heading is the GNSS course while moving
-            self.heading = math.radians(90.0 - course_deg)
-        elif self.prev is not None:  # too slow for a course: turn by what the last command turned
-            dt = max((time_us - self.prev[0]) * 1e-6, 0.0)
-            self.heading = float((self.heading + dead_reckoned_yaw_rate(self.prev_action[0, 1]) * dt + math.pi) % (2 * math.pi) - math.pi)
+        # No compass: the GNSS course while moving, dead reckoning in between.
+        dt = max((time_us - self.prev[0]) * 1e-6, 0.0) if self.prev is not None else 0.0
+        h, known = estimate_heading(np.array([self.heading]), np.array([self.heading_known]), np.array([speed_mps]), np.array([math.radians(90.0 - course_deg)]), self.prev_action, dt)
+        self.heading, self.heading_known = float(h[0]), bool(known[0])
         surge_accel = yaw_accel = yaw_rate = 0.0
         if self.prev is not None:
             t0, v0, h0, r0 = self.prev

@@ -120,6 +120,7 @@ class BoatWorld:
         self.last_r = np.zeros(n)
         # What the boat knows without a compass (randomization.gnss_heading), as companion.pilot computes it.
         self.gnss_heading = np.zeros(n)
+        self.gnss_heading_known = np.zeros(n, dtype=bool)
         self.gnss_speed = np.zeros(n)
         self.gnss_yaw_rate = np.zeros(n)
         self.obs: np.ndarray | None = None  # set by the first reset()
@@ -174,6 +175,7 @@ class BoatWorld:
         for name in ("u", "v", "r", "thrust_left", "thrust_right"):
             getattr(s, name)[idx] = 0.0
         self.gnss_heading[idx] = 0.0  # unknown until the boat moves
+        self.gnss_heading_known[idx] = False
         self.gnss_speed[idx] = 0.0
         self.gnss_yaw_rate[idx] = 0.0
         self.steps[idx] = 0
@@ -240,14 +242,13 @@ class BoatWorld:
 
     def _gnss_motion(self, xy_before: np.ndarray, xy: np.ndarray, dts: float) -> tuple[np.ndarray, np.ndarray]:
         """Speed and course over ground as a GNSS reports them, then the pilot's estimates."""
-        from companion.pilot import MOVING_MPS, dead_reckoned_yaw_rate
+        from companion.pilot import estimate_heading
 
         dt = self.cfg.dt_s
         vel = (xy - xy_before) / dts  # over the last substep, current included
         speed = np.hypot(vel[:, 0], vel[:, 1])
         course = np.arctan2(vel[:, 1], vel[:, 0])
-        turned = (self.gnss_heading + dead_reckoned_yaw_rate(self.prev_action[:, 1]) * dt + np.pi) % (2 * np.pi) - np.pi
-        heading = np.where(speed > MOVING_MPS, course, turned)
+        heading, self.gnss_heading_known = estimate_heading(self.gnss_heading, self.gnss_heading_known, speed, course, self.prev_action, dt)
         yaw_rate = ((heading - self.gnss_heading + np.pi) % (2 * np.pi) - np.pi) / dt
         surge_accel = (speed - self.gnss_speed) / dt
         yaw_accel = (yaw_rate - self.gnss_yaw_rate) / dt
