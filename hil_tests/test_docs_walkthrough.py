@@ -81,6 +81,8 @@ def run(cmd: str, **kw) -> subprocess.CompletedProcess:
     if args[0] == "companion":
         args = [sys.executable, "-m", "companion", *args[1:]]
     elif args[0] == "python":
+        if args[1].startswith(("hil_tests/", "tools/")):
+            args[1] = str(ROOT / args[1])  # the project's scripts, run from the user's folder
         args = [sys.executable, *args[1:]]
     return subprocess.run(args, capture_output=True, text=True, timeout=300, cwd=kw.pop("cwd"), **kw)
 
@@ -103,6 +105,22 @@ def test_the_field_procedure_runs_as_written(tmp_path, lake):
     for cmd in cmds:
         if cmd.startswith(TOO_LONG):
             skipped.append(cmd)
+            continue
+        if cmd.startswith("python hil_tests/fly.py"):
+            # A rehearsal in the loop: the demo mission and its lake, as `make maps` writes it.
+            from training.maps import generate_lake
+
+            lake_file = re.search(r"--lake (\S+)", cmd).group(1)
+            seed = int(re.search(r"lake_(\d+)\.npz", lake_file).group(1))
+            generate_lake(seed).save(workdir / lake_file)
+            shipped = re.search(r"^policy: (\S+)", (ROOT / "missions" / "demo.yaml").read_text(), re.M).group(1)
+            (workdir / "missions" / "demo.yaml").write_text((ROOT / "missions" / "demo.yaml").read_text())
+            if not (workdir / "models" / Path(shipped).name).exists():
+                (workdir / "models" / Path(shipped).name).symlink_to((ROOT / "missions" / shipped).resolve())
+            r = run(cmd, cwd=workdir)
+            assert r.returncode in (0, 1), f"{cmd}\n{r.stdout[-3000:]}\n{r.stderr[-2000:]}"
+            assert "outcome:" in r.stdout and "run directory:" in r.stdout, r.stdout
+            ran.append(cmd)
             continue
         if cmd.startswith("companion run"):
             # The user's mission: the example with the simulator's port, flown on simulated time.
@@ -155,7 +173,7 @@ def test_the_field_procedure_runs_as_written(tmp_path, lake):
         assert r.returncode == 0, f"{cmd}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
         ran.append(cmd)
 
-    names = {c.split()[1] if c.startswith("companion") else c.split()[3] for c in ran}
-    assert {"bench-test", "status", "calibrate", "check", "run", "replay", "survey", "import-survey"} <= names, names
+    names = {c.split()[1] if c.startswith("companion") else c.split()[3] if c.startswith("python -m") else c.split()[1] for c in ran}
+    assert {"bench-test", "status", "calibrate", "check", "run", "replay", "survey", "import-survey", "hil_tests/fly.py"} <= names, names
     assert (workdir / "my_lake.npz").is_file() and (workdir / "data" / "maps" / "mine" / "lake.npz").is_file()
     assert skipped == [c for c in cmds if c.startswith(TOO_LONG)]

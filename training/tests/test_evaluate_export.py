@@ -53,6 +53,9 @@ def tiny_model(tmp_path_factory, lake_dir):
     d = tmp_path_factory.mktemp("model")
     env = make_vec_env(4, {"variant": "gp", "maps_dir": str(lake_dir)}, seed=0)
     model = SAC("MlpPolicy", env, policy_kwargs={"net_arch": [32, 32]}, learning_starts=50, batch_size=32, buffer_size=2000, device="cpu", seed=0)
+    from stable_baselines3.common.logger import Logger
+
+    model.set_logger(Logger(None, []))  # no output (SB3's default logger leaves a folder in /tmp)
     model.learn(200)
     path = d / "model.zip"
     model.save(path)

@@ -12,7 +12,11 @@ def env(lake_dir):
 
 
 def tiny(env, **kw):
-    return SACLag("MlpPolicy", env, policy_kwargs={"net_arch": [32, 32]}, learning_starts=64, batch_size=32, buffer_size=4000, device="cpu", seed=0, **kw)
+    from stable_baselines3.common.logger import Logger
+
+    m = SACLag("MlpPolicy", env, policy_kwargs={"net_arch": [32, 32]}, learning_starts=64, batch_size=32, buffer_size=4000, device="cpu", seed=0, **kw)
+    m.set_logger(Logger(None, []))  # no output (SB3's default logger leaves a folder in /tmp)
+    return m
 
 
 def test_every_info_carries_the_r_depth_cost(env):
