@@ -66,24 +66,6 @@ class Faults:
     thruster_gain: tuple[float, float] = (1.0, 1.0)
     """Each thruster's thrust relative to the model (asymmetric thrusters)."""
 
-    @classmethod
-    def like_training(cls, randomization: dict | None, seed: int) -> "Faults":
-        """The deployment effects a policy's world config names, drawn once for a mission."""
-        rz = dict(randomization or {})
-        rng = np.random.default_rng(seed)
-        speed = rng.uniform(0.0, rz.get("current_max_mps", 0.0))
-        ang = rng.uniform(-np.pi, np.pi)
-        a = rz.get("thruster_asymmetry", 0.0)
-        noise = rz.get("sbes_noise_m", (0.02, 0.02))
-        return cls(
-            latency_s=rz.get("latency_mean_s", 0.0),
-            jitter_s=rz.get("latency_jitter_s", 0.0),
-            sbes_noise_m=float(rng.uniform(*noise)),
-            sbes_dropout=rz.get("sbes_dropout", 0.0),
-            current_xy=(float(speed * np.cos(ang)), float(speed * np.sin(ang))),
-            thruster_gain=tuple(float(g) for g in rng.uniform(1 - a, 1 + a, size=2)),
-        )
-
 
 class LockstepWorld:
     def __init__(

@@ -7,9 +7,10 @@ companion process over the pty).
 
 Mission k flies test map k (mod the maps) with the simulator's own episode
 sampler and seed k, so both sides fly identical start/target pairs. The loop
-injects the deployment effects the policy's world config names (link latency
-and jitter, echosounder noise and dropouts, current, thruster asymmetry), drawn
-per mission. On simulated time (default) a mission takes a few seconds; with
+injects the deployment effects the policy's world config names, as the
+simulator drew them for that episode (current, thruster gains, echosounder
+noise; link latency and jitter and echosounder dropouts from the same
+distributions). On simulated time (default) a mission takes a few seconds; with
 --clock real about a minute.
 """
 
@@ -35,8 +36,11 @@ from training.world import SUCCESS, BoatWorld  # noqa: E402
 MISSION_S = 80.0  # the simulator's timeout: 400 steps of 0.2 s
 
 
-def simulate(policy: OnnxPolicy, one: MapSet, seed: int) -> bool:
-    """The simulator's outcome for the episode `pick_episode(one, 0, seed)` draws."""
+def simulate(policy: OnnxPolicy, one: MapSet, seed: int) -> tuple[bool, Faults]:
+    """The simulator's outcome for the episode `pick_episode(one, 0, seed)` draws,
+    and that episode's deployment effects as faults for the loop to inject (the
+    same current, thruster gains and echosounder noise; latency and dropouts
+    with the same distribution)."""
     cfg = dict(policy.world_config or {})
     cfg.update({"maps_dir": "unused", "max_maps": None})
     _, start, target, heading, _ = pick_episode(one, 0, seed)
@@ -44,11 +48,20 @@ def simulate(policy: OnnxPolicy, one: MapSet, seed: int) -> bool:
     w.reset()
     # Same sampler and seed as pick_episode, so this is the same episode.
     assert abs(w.start_xy[0] - start).max() < 1e-9 and abs(w.target_xy[0] - target).max() < 1e-9
+    rz = w.cfg.randomization
+    faults = Faults(
+        latency_s=rz.latency_mean_s,
+        jitter_s=rz.latency_jitter_s,
+        sbes_noise_m=float(w.sbes_sigma[0]),
+        sbes_dropout=rz.sbes_dropout,
+        current_xy=(float(w.current_xy[0, 0]), float(w.current_xy[0, 1])) if rz.current_max_mps > 0 else (0.0, 0.0),
+        thruster_gain=(float(w.thruster_gain[0, 0]), float(w.thruster_gain[0, 1])),
+    )
     for _ in range(w.cfg.max_steps):
         r = w.step(policy(w.obs), auto_reset=False)
         if r.terminated[0] or r.truncated[0]:
-            return bool(r.outcome[0] == SUCCESS)
-    return False
+            return bool(r.outcome[0] == SUCCESS), faults
+    return False, faults
 
 
 def soak(policy_path: Path, maps: MapSet, missions: int, clock: str = "sim", log=print) -> dict:
@@ -59,8 +72,7 @@ def soak(policy_path: Path, maps: MapSet, missions: int, clock: str = "sim", log
     for k in range(missions):
         mi = k % maps.n_maps
         one = MapSet([maps.maps[mi]], maps.task)
-        sim_ok = simulate(policy, one, seed=k)
-        faults = Faults.like_training(randomization, seed=10_000 + k)
+        sim_ok, faults = simulate(policy, one, seed=k)
         with tempfile.TemporaryDirectory() as d:
             hil = run("unused", 0, k, Path(policy_path), Path(d), mission_s=MISSION_S, clock=clock, faults=faults, maps=one)
         # Success in the loop: the companion reached the target and the world saw no unsafe water first.

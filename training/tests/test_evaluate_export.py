@@ -83,3 +83,16 @@ def test_evaluate_an_onnx_policy_and_the_baselines(tiny_model, tmp_path, lake_di
         assert 0 <= res["success_rate"] <= 1 and 0 <= res["straight_line_unsafe_fraction"] <= 1
         assert res["mean_start_target_distance_m"] >= 15.0
     assert res["variant"] == "gp"
+
+
+def test_evaluate_cli_can_put_the_deployment_randomization_on(tiny_model, tmp_path, lake_dir):
+    import json
+
+    from training.cli import main
+
+    out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
+    for choice, heading in (("deployment", True), (None, False)):
+        j = tmp_path / f"{choice}.json"
+        main(["evaluate", "--policy", str(out), "--maps", str(lake_dir), "--episodes", "8", "--json", str(j)] + (["--randomization", choice] if choice else []))
+        rz = json.loads(j.read_text())["randomization"]
+        assert rz["gnss_heading"] is heading and (rz["latency_mean_s"] > 0) is heading

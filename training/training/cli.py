@@ -96,7 +96,8 @@ def cmd_train(a) -> int:
 def cmd_evaluate(a) -> int:
     from .evaluate import evaluate, write_episodes_csv
 
-    res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed)
+    overrides = {"randomization": a.randomization} if a.randomization else None
+    res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides)
     _write_json(a.json, res)
     if a.json:
         csv_path = Path(a.json).with_suffix(".episodes.csv")
@@ -221,6 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--episodes", type=int, default=1000)
     v.add_argument("--seed", type=int, default=0)
     v.add_argument("--json", help="metrics here, and every episode in the .episodes.csv beside it")
+    v.add_argument("--randomization", choices=("none", "deployment"), help="override the policy's training world: none, or deployment (what the boat sees)")
     v.set_defaults(func=cmd_evaluate)
 
     x = sub.add_parser("export", help="SB3 SAC model -> ONNX (checked against the SB3 actor)")

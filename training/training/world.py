@@ -109,6 +109,7 @@ class BoatWorld:
         self.geodesic = np.zeros(n)
         self.current_xy = np.zeros((n, 2))
         self.thruster_gain = np.ones((n, 2))
+        self.sbes_sigma = np.zeros(n)  # this episode's echosounder noise (m)
         steps = cfg.max_steps + 1
         self.noise_sbes = np.zeros((n, steps))
         self.noise_dropout = np.zeros((n, steps), dtype=bool)
@@ -166,6 +167,7 @@ class BoatWorld:
             self.current_xy[i] = speed * np.cos(ang), speed * np.sin(ang)
             self.thruster_gain[i] = rng.uniform(1 - rz.thruster_asymmetry, 1 + rz.thruster_asymmetry, size=2)
             sigma = rng.uniform(*rz.sbes_noise_m)
+            self.sbes_sigma[i] = sigma
             t = cfg.max_steps + 1
             self.noise_sbes[i] = rng.normal(0.0, 1.0, t) * sigma
             self.noise_dropout[i] = rng.random(t) < rz.sbes_dropout
