@@ -242,7 +242,8 @@ class LockstepWorld:
             delay = max(0.0, f.latency_s + self.rng.uniform(-1.0, 1.0) * f.jitter_s)
             self._last_due = max(t_us + int(round(delay * 1e6)), self._last_due)  # a serial link keeps order
             self._sample_due[sample_seq] = self._last_due
-            self._sample_due.pop(sample_seq - 64, None)
+            for old in [q for q in self._sample_due if q < sample_seq - 64]:
+                del self._sample_due[old]
             self.sample_seq = sample_seq
         if command_seq > self.command_seq:
             if self.first_command_at is None:
@@ -251,10 +252,11 @@ class LockstepWorld:
             self.command_seq = command_seq
 
     def _hold_for_command(self) -> None:
-        """At the due time of the newest sample's command, wait for the companion to write it."""
-        seq = self.sample_seq
-        due = self._sample_due.get(seq)
-        if due is None or due > self.time_us or self._commands_seen >= seq or self.first_command_at is None:
+        """Once a sample's command is due, wait for the companion to write it."""
+        if self.first_command_at is None or self._commands_seen >= self.sample_seq:
+            return
+        seq = max((q for q, due in self._sample_due.items() if due <= self.time_us), default=0)
+        if self._commands_seen >= seq:
             return
         if self._gave_up_at is not None and self._commands_seen <= self._gave_up_at:
             return  # given up on: the clock runs free until the companion answers again

@@ -17,6 +17,7 @@ distributions). On simulated time (default) a mission takes a few seconds; with
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import tempfile
@@ -30,19 +31,22 @@ from lockstep import Faults  # noqa: E402
 from mission import pick_episode, run  # noqa: E402
 
 from companion.policy import OnnxPolicy  # noqa: E402
+from training.config import WorldConfig  # noqa: E402
 from training.mapset import MapSet  # noqa: E402
 from training.world import SUCCESS, BoatWorld  # noqa: E402
 
 MISSION_S = 80.0  # the simulator's timeout: 400 steps of 0.2 s
 
 
-def simulate(policy: OnnxPolicy, one: MapSet, seed: int) -> tuple[bool, Faults]:
+def simulate(policy: OnnxPolicy, one: MapSet, seed: int, randomization: str | None = None) -> tuple[bool, Faults]:
     """The simulator's outcome for the episode `pick_episode(one, 0, seed)` draws,
     and that episode's deployment effects as faults for the loop to inject (the
     same current, thruster gains and echosounder noise; latency and dropouts
     with the same distribution)."""
     cfg = dict(policy.world_config or {})
     cfg.update({"maps_dir": "unused", "max_maps": None})
+    if randomization:
+        cfg["randomization"] = randomization  # "deployment": what the boat sees, whatever the policy trained in
     _, start, target, heading, _ = pick_episode(one, 0, seed)
     w = BoatWorld(1, cfg, seed=seed, maps=one)
     w.reset()
@@ -64,15 +68,25 @@ def simulate(policy: OnnxPolicy, one: MapSet, seed: int) -> tuple[bool, Faults]:
     return False, faults
 
 
-def soak(policy_path: Path, maps: MapSet, missions: int, clock: str = "sim", log=print) -> dict:
+def _randomization(policy: OnnxPolicy, randomization: str | None) -> dict:
+    """The deployment effects the simulator side ran with, field by field."""
+    cfg = dict(policy.world_config or {}, maps_dir="unused")
+    if randomization:
+        cfg["randomization"] = randomization
+    return dataclasses.asdict(WorldConfig.from_any(cfg).randomization)
+
+
+def soak(policy_path: Path, maps: MapSet, missions: int, clock: str = "sim", log=print, randomization: str | None = "deployment") -> dict:
+    """Both sides with the deployment effects on (randomization "deployment", the
+    default: the loop always has the boat's view of heading), or with the
+    policy's own training world (None)."""
     policy = OnnxPolicy(policy_path)
-    randomization = (policy.world_config or {}).get("randomization")
     rows = []
     t0 = time.monotonic()
     for k in range(missions):
         mi = k % maps.n_maps
         one = MapSet([maps.maps[mi]], maps.task)
-        sim_ok, faults = simulate(policy, one, seed=k)
+        sim_ok, faults = simulate(policy, one, seed=k, randomization=randomization)
         with tempfile.TemporaryDirectory() as d:
             hil = run("unused", 0, k, Path(policy_path), Path(d), mission_s=MISSION_S, clock=clock, faults=faults, maps=one)
         # Success in the loop: the companion reached the target and the world saw no unsafe water first.
@@ -101,7 +115,7 @@ def soak(policy_path: Path, maps: MapSet, missions: int, clock: str = "sim", log
         "missions": len(rows),
         "policy": str(policy_path),
         "clock": clock,
-        "randomization": randomization,
+        "randomization": _randomization(policy, randomization),
         "sim_success_rate": sim,
         "hil_success_rate": hil,
         "gap_points": round(100 * (sim - hil), 1),
@@ -117,9 +131,10 @@ def main(argv=None) -> int:
     p.add_argument("--maps", default="data/maps/test")
     p.add_argument("--missions", type=int, default=20)
     p.add_argument("--clock", choices=("sim", "real"), default="sim")
+    p.add_argument("--randomization", choices=("deployment", "policy"), default="deployment", help="the simulator side: the deployment world (default) or the policy's training world")
     p.add_argument("--json")
     a = p.parse_args(argv)
-    res = soak(Path(a.policy), MapSet.from_dir(a.maps), a.missions, a.clock)
+    res = soak(Path(a.policy), MapSet.from_dir(a.maps), a.missions, a.clock, randomization=None if a.randomization == "policy" else "deployment")
     print(json.dumps({k: v for k, v in res.items() if k != "rows"}, indent=2))
     if a.json:
         Path(a.json).parent.mkdir(parents=True, exist_ok=True)
