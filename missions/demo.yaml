@@ -21,7 +21,7 @@ geofence:
   - {x: 49.5, y: 49.5}
   - {x: 0.5, y: 49.5}
 
-policy: ../models/gp_seed0.onnx
+policy: ../models/default.onnx
 
 # Firmware time; the simulator's episodes end after 80 s (400 steps of 0.2 s).
 timeouts: {connect_s: 15, mission_s: 80}

@@ -29,7 +29,7 @@ geofence:
   - {x: 2, y: 48}
 
 # The policy (an ONNX file exported by `python -m training export`).
-policy: ../models/gp_seed0.onnx
+policy: ../models/default.onnx
 
 # The GP belief (the paper's defaults; metres). Must match what the policy was trained with.
 belief:
