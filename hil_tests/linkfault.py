@@ -11,29 +11,21 @@ from __future__ import annotations
 
 import heapq
 import os
-import pty
 import random
 import select
 import threading
 import time
-import tty
 from pathlib import Path
+
+from sitl import RelayPorts
 
 
 class LinkFaults:
     def __init__(self, firmware_port: Path, link_path: Path, latency_s: float = 0.0, jitter_s: float = 0.0, drop: float = 0.0, corrupt: float = 0.0, seed: int = 0):
         self.latency_s, self.jitter_s, self.drop, self.corrupt = latency_s, jitter_s, drop, corrupt
         self.rng = random.Random(seed)
-        self.fw = os.open(str(firmware_port), os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
-        tty.setraw(self.fw)
-        self.master, slave = pty.openpty()
-        tty.setraw(slave)
-        self._slave = slave  # held so the companion can close and reopen its end
-        os.set_blocking(self.master, False)
-        self.link_path = Path(link_path)
-        if self.link_path.exists() or self.link_path.is_symlink():
-            self.link_path.unlink()
-        self.link_path.symlink_to(os.ttyname(slave))
+        self.ports = RelayPorts(firmware_port, link_path)
+        self.fw, self.master, self.link_path = self.ports.fw, self.ports.master, self.ports.link_path
         self.bytes_dropped = 0
         self.bytes_corrupted = 0
         self._queue: list = []  # (due, order, fd, data)
@@ -88,10 +80,4 @@ class LinkFaults:
     def close(self) -> None:
         self._stop.set()
         self._thread.join(2)
-        for fd in (self.fw, self.master, self._slave):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
-        if self.link_path.is_symlink():
-            self.link_path.unlink()
+        self.ports.close()

@@ -27,12 +27,10 @@ from __future__ import annotations
 
 import math
 import os
-import pty
 import select
 import struct
 import threading
 import time
-import tty
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,7 +38,7 @@ import numpy as np
 
 from companion import dialect
 from companion.geo import LocalFrame
-from sitl import Sitl, gnss_sentences, ping_distance_simple
+from sitl import RelayPorts, Sitl, gnss_sentences, ping_distance_simple
 from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
 from training.mapset import MapSet
 from training.mixer import MixerConfig, pwm_to_thrust
@@ -131,15 +129,8 @@ class LockstepWorld:
         self.failsafe_log: list[tuple[float, int]] = []  # (firmware time s, ASV_SAMPLE failsafe bits) on each change
         self.statustexts: list[tuple[float, str]] = []
         # The link: the companion's pty (ours) <-> the SITL's.
-        self._fw = os.open(str(sitl.link_path), os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
-        tty.setraw(self._fw)
-        self._master, self._slave = pty.openpty()
-        tty.setraw(self._slave)
-        os.set_blocking(self._master, False)
-        self.link_path = Path(link_path)
-        if self.link_path.exists() or self.link_path.is_symlink():
-            self.link_path.unlink()
-        self.link_path.symlink_to(os.ttyname(self._slave))
+        self._ports = RelayPorts(sitl.link_path, link_path)
+        self._fw, self._master, self.link_path = self._ports.fw, self._ports.master, self._ports.link_path
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._guarded_run, daemon=True)
         self._thread.start()
@@ -329,12 +320,6 @@ class LockstepWorld:
     def close(self) -> None:
         self._stop.set()
         self._thread.join(5)
-        for fd in (self._fw, self._master, self._slave):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
-        if self.link_path.is_symlink():
-            self.link_path.unlink()
+        self._ports.close()
         if self.error is not None:
             raise RuntimeError("the lockstep world failed") from self.error

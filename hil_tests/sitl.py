@@ -10,6 +10,7 @@ world port, the companion link over its real pseudo-terminal.
 from __future__ import annotations
 
 import os
+import pty
 import select
 import threading
 import time
@@ -65,6 +66,33 @@ class SerialPort:
 
     def close(self) -> None:
         os.close(self.fd)
+
+
+class RelayPorts:
+    """The two ends of a relay on the companion link: the firmware SITL's pty
+    (opened as a serial port) and a new pty for the companion, its slave
+    symlinked at `link_path` and held open so the companion can close and
+    reopen its end, as with a USB serial adapter."""
+
+    def __init__(self, firmware_port: str | Path, link_path: str | Path):
+        self.fw = os.open(str(firmware_port), os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
+        tty.setraw(self.fw)
+        self.master, self._slave = pty.openpty()
+        tty.setraw(self._slave)
+        os.set_blocking(self.master, False)
+        self.link_path = Path(link_path)
+        if self.link_path.exists() or self.link_path.is_symlink():
+            self.link_path.unlink()
+        self.link_path.symlink_to(os.ttyname(self._slave))
+
+    def close(self) -> None:
+        for fd in (self.fw, self.master, self._slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        if self.link_path.is_symlink():
+            self.link_path.unlink()
 
 
 class Sitl:
