@@ -8,6 +8,7 @@ the first). Nothing past this module sees the raw YAML.
 from __future__ import annotations
 
 import math
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -316,7 +317,7 @@ def load_mission(path: str | Path) -> Mission:
         belief=belief,
         timeouts=timeouts,
         on_link_loss=on_loss,
-        log_dir=Path(log_dir) if Path(log_dir).is_absolute() else here / log_dir,
+        log_dir=Path(log_dir) if Path(log_dir).is_absolute() else Path(os.path.normpath(here / log_dir)),
         signing_key=signing_key,
         gcs_forward=gcs,
     )
