@@ -10,7 +10,8 @@ time; the firmware's io task reads it at the next step, so measured latencies
 are the injected ones plus one `step_us`), and if the companion has not written it by then, the world holds the
 clock until it does. The companion's own compute time therefore never shows
 on the firmware's clock; the injected latency does, exactly as in the training
-simulator. Other frames (heartbeats, parameters, arming) pass at once.
+simulator. Other frames (heartbeats, parameters, arming) pass at once, except
+that, as on a serial line, none overtakes a command still waiting for its time.
 
 A companion that stops answering (killed, stuck) is waited for
 `command_wait_s` of wall time once; then the clock runs free and the
@@ -42,9 +43,6 @@ from sitl import RelayPorts, Sitl, gnss_sentences, ping_distance_simple
 from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
 from training.mapset import MapSet
 from training.mixer import MixerConfig, pwm_to_thrust
-
-ASV_COMMAND_ID = 43001
-
 
 @dataclass
 class Faults:
@@ -122,6 +120,7 @@ class LockstepWorld:
         self._commands_seen = 0  # highest sample seq a command from the companion answered
         self._gave_up_at: int | None = None  # _commands_seen when the companion was last given up on
         mav = dialect.load()
+        self._command_id = mav.MAVLINK_MSG_ID_ASV_COMMAND
         self._parser = mav.MAVLink(None)
         self._parser.robust_parsing = True
         self._down_parser = mav.MAVLink(None)
@@ -190,7 +189,7 @@ class LockstepWorld:
         if up:
             for msg in self._parser.parse_buffer(up) or []:
                 due = self.time_us
-                if msg.get_msgId() == ASV_COMMAND_ID:
+                if msg.get_msgId() == self._command_id:
                     seq = int(msg.sample_seq)
                     self._commands_seen = max(self._commands_seen, seq)
                     due = max(due, self._sample_due.get(seq, due))
