@@ -20,7 +20,7 @@
   </enums>
   <messages>
     <message id="43000" name="ASV_SAMPLE">
-      <description>One sample per control tick: the echosounder reading, the GNSS fix and the thrust applied, stamped with firmware time. The companion runs the belief and the policy once per sample and answers with ASV_COMMAND naming its seq.</description>
+      <description>One sample per control tick: the echosounder reading, the GNSS fix, the compass heading and the thrust applied, stamped with firmware time. The companion runs the belief and the policy once per sample and answers with ASV_COMMAND naming its seq.</description>
       <field type="uint64_t" name="time_us" units="us">Firmware time of the control tick.</field>
       <field type="uint64_t" name="depth_time_us" units="us">Firmware time the depth reading was received (0: none yet).</field>
       <field type="uint64_t" name="fix_time_us" units="us">Firmware time the GNSS fix was received (0: none yet).</field>
@@ -42,6 +42,9 @@
       <field type="uint8_t" name="satellites">Satellites used in the fix.</field>
       <extensions/>
       <field type="uint32_t" name="depth_interval_us" units="us">Firmware time between the last two echosounder readings (0: fewer than two yet): the sounder's real rate and jitter, which the samples alone cannot show.</field>
+      <field type="float" name="heading_deg" units="deg">Compass heading of the bow, 0 = true north, clockwise (the sensor's heading plus COMPASS_OFS); NaN when the boat has no compass or its last reading is older than COMPASS_MS.</field>
+      <field type="uint64_t" name="heading_time_us" units="us">Firmware time of the compass reading (0: none yet).</field>
+      <field type="uint8_t" name="heading_calibration">The compass's magnetometer calibration, 0 (none) to 3 (full), as the sensor reports it; 0 without a compass.</field>
     </message>
     <message id="43001" name="ASV_COMMAND">
       <description>The companion's command for one sample: normalized surge and yaw-rate demand, mixed into differential thrust by the firmware.</description>

@@ -35,6 +35,9 @@ SAMPLE_FIELDS = {
     "fix_type": 3,
     "satellites": 11,
     "depth_interval_us": 100250,
+    "heading_deg": 87.25,
+    "heading_time_us": 123_440_000,
+    "heading_calibration": 3,
 }
 COMMAND_FIELDS = {"sample_seq": 4242, "surge": 0.75, "yaw_rate": -0.25, "target_system": 1, "target_component": 1}
 HEARTBEAT_FIELDS = {"type": 11, "autopilot": 0, "base_mode": 128, "custom_mode": 0, "system_status": 4}  # SURFACE_BOAT, GENERIC, ARMED, ACTIVE

@@ -1,6 +1,6 @@
 // Benchmark of one control period of the real Vehicle with realistic traffic:
 // per tick a GGA + RMC from the GNSS, one Ping distance reading, one companion
-// ASV_COMMAND and a heartbeat every 5th tick.
+// ASV_COMMAND and a heartbeat every 5th tick; two compass reads (10 Hz).
 //
 //   bench_tick [ticks]                  prints heap allocations after init, sizeof(Vehicle)
 //   valgrind --tool=callgrind bench_tick --callgrind N     for N = 1000 and 2000:
@@ -66,6 +66,12 @@ struct FixedBuffers : asv::Hal {
   size_t sbes_read(uint8_t* b, size_t c) override { return take(sbes, &sbes_len, b, c); }
   void sbes_write(const uint8_t* b, size_t n) override { sink ^= n ? b[0] : 0; }
   void set_pwm(uint16_t l, uint16_t r) override { sink ^= static_cast<uint8_t>(l + r); }
+  size_t compass_read(uint8_t* regs, size_t cap) override {
+    const uint8_t block[7] = {0x5a, 0x05, 0x10, 0x00, 0xf0, 0xff, 0xff};  // 85.625 deg, roll 1, pitch -1, fully calibrated
+    if (cap < sizeof block) return 0;
+    memcpy(regs, block, sizeof block);
+    return sizeof block;
+  }
 };
 
 struct NoStore : asv::ParamStore {
@@ -110,6 +116,8 @@ extern "C" __attribute__((noinline)) void one_tick(asv::Vehicle& v, uint64_t now
   v.sbes_tick(now);
   v.control_tick(now);
   v.telemetry_tick(now);
+  v.compass_tick(now);
+  v.compass_tick(now + 100000);
 }
 
 int main(int argc, char** argv) {

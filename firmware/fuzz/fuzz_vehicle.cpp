@@ -1,6 +1,7 @@
 // libFuzzer: the whole Vehicle fed arbitrary companion, GNSS and echosounder
-// bytes (first byte picks how the input is split), time advancing; the PWM must
-// stay inside its limits whatever arrives.
+// bytes (first byte picks how the input is split; compass register blocks come
+// from the echosounder's share), time advancing; the PWM must stay inside its
+// limits and the compass heading in [0, 360) whatever arrives.
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
@@ -25,6 +26,7 @@ struct FuzzHal : asv::Hal {
   void companion_write(const uint8_t*, size_t) override {}
   size_t gnss_read(uint8_t* b, size_t c) override { return take(1, b, c); }
   size_t sbes_read(uint8_t* b, size_t c) override { return take(2, b, c); }
+  size_t compass_read(uint8_t* b, size_t c) override { return take(2, b, c < 7 ? c : 7); }
   void sbes_write(const uint8_t*, size_t) override {}
   void set_pwm(uint16_t l, uint16_t r) override {
     if (l < 900 || l > 2100 || r < 900 || r > 2100) __builtin_trap();
@@ -55,6 +57,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* d, size_t size) {
     v.sbes_tick(hal.t);
     v.control_tick(hal.t);
     v.telemetry_tick(hal.t);
+    v.compass_tick(hal.t);
+    const float h = v.compass().reading().heading_deg;
+    if (!(h >= 0.0f && h < 360.0f)) __builtin_trap();
   }
   return 0;
 }

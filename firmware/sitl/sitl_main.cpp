@@ -11,7 +11,9 @@
 // (open it like a serial port). It survives the companion closing and
 // reopening it, as a UART would.
 // World: UDP on 127.0.0.1:--world-port. The world sends datagrams
-//   'G' + GNSS bytes,  'S' + echosounder bytes,  'T' + u64 time_us (lockstep clock)
+//   'G' + GNSS bytes,  'S' + echosounder bytes,  'T' + u64 time_us (lockstep clock),
+//   'C' + the compass's 7 register bytes (CompassParser's layout; each block is
+//         read once: a world that stops sending them is a compass gone silent)
 // and receives
 //   'P' + u64 time_us + u16 left_us + u16 right_us   (every PWM update)
 //   'Q' + bytes                                       (bytes to the echosounder: ping requests)
@@ -105,6 +107,12 @@ class PosixHal : public asv::Hal {
   }
   size_t gnss_read(uint8_t* buf, size_t cap) override { return drain(gnss_, buf, cap); }
   size_t sbes_read(uint8_t* buf, size_t cap) override { return drain(sbes_, buf, cap); }
+  size_t compass_read(uint8_t* regs, size_t cap) override {
+    if (!compass_new_ || cap < sizeof compass_) return 0;
+    compass_new_ = false;
+    memcpy(regs, compass_, sizeof compass_);
+    return sizeof compass_;
+  }
   void sbes_write(const uint8_t* buf, size_t len) override {
     uint8_t out[256];
     out[0] = 'Q';
@@ -135,6 +143,10 @@ class PosixHal : public asv::Hal {
       have_world_ = true;
       if (buf[0] == 'G') gnss_.insert(gnss_.end(), buf + 1, buf + n);
       if (buf[0] == 'S') sbes_.insert(sbes_.end(), buf + 1, buf + n);
+      if (buf[0] == 'C' && n >= 1 + static_cast<ssize_t>(sizeof compass_)) {
+        memcpy(compass_, buf + 1, sizeof compass_);
+        compass_new_ = true;
+      }
       if (buf[0] == 'T' && n >= 9) {
         memcpy(&sim_time_us_, buf + 1, 8);
         advanced = true;
@@ -169,6 +181,8 @@ class PosixHal : public asv::Hal {
   bool lockstep_;
   uint64_t sim_time_us_ = 1;
   std::deque<uint8_t> gnss_, sbes_;
+  uint8_t compass_[asv::CompassParser::kRegisterBytes] = {};
+  bool compass_new_ = false;
   sockaddr_in world_{};
   bool have_world_ = false;
 };

@@ -81,6 +81,9 @@ TEST(Link, PacksTheGoldenSampleFrameByteForByte) {
   s.fix_type = static_cast<uint8_t>(f["fix_type"].as_number());
   s.satellites = static_cast<uint8_t>(f["satellites"].as_number());
   s.depth_interval_us = static_cast<uint32_t>(f["depth_interval_us"].as_number());
+  s.heading_deg = static_cast<float>(f["heading_deg"].as_number());
+  s.heading_time_us = static_cast<uint64_t>(f["heading_time_us"].as_number());
+  s.heading_calibration = static_cast<uint8_t>(f["heading_calibration"].as_number());
   Link link(1, 1);
   link.tx_status()->current_tx_seq = static_cast<uint8_t>(v["seq"].as_number());
   mavlink_message_t msg;

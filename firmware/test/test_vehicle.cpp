@@ -24,6 +24,7 @@ struct ParamId {
 struct QueueHal : Hal {
   uint64_t t = 1000000;
   std::deque<uint8_t> to_fw, gnss, sbes;
+  std::deque<std::vector<uint8_t>> compass;  // register blocks, one per read
   std::vector<uint8_t> from_fw, sbes_out;
   uint16_t pwm_left = 0, pwm_right = 0;
   uint64_t now_us() override { return t; }
@@ -43,6 +44,13 @@ struct QueueHal : Hal {
   void set_pwm(uint16_t l, uint16_t r) override {
     pwm_left = l;
     pwm_right = r;
+  }
+  size_t compass_read(uint8_t* regs, size_t cap) override {
+    if (compass.empty() || compass.front().size() > cap) return 0;
+    const auto b = compass.front();
+    compass.pop_front();
+    memcpy(regs, b.data(), b.size());
+    return b.size();
   }
 };
 
@@ -359,4 +367,45 @@ TEST_F(Boat, MotorTestSpinsOneThrusterWhileDisarmedAndStopsOnTime) {
   to_fw(m);
   run_ms(10);
   EXPECT_EQ(ack_result(), MAV_RESULT_TEMPORARILY_REJECTED);
+}
+
+TEST_F(Boat, SamplesCarryTheCompassHeadingWithTheOffsetAndNaNOnceItGoesQuiet) {
+  run_ms(1000);
+  for (auto& x : samples()) {  // no compass on the bus: no heading
+    EXPECT_TRUE(std::isnan(x.heading_deg));
+    EXPECT_EQ(x.heading_time_us, 0u);
+    EXPECT_EQ(x.heading_calibration, 0);
+  }
+  mavlink_message_t m;
+  ParamId ofs("COMPASS_OFS");
+  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, ofs.id, 3.5f, MAV_PARAM_TYPE_REAL32);
+  to_fw(m);
+  run_ms(10);
+  received.clear();
+  for (int k = 0; k < 10; ++k) hal.compass.push_back({0x90, 0x01, 0, 0, 0, 0, 0xC2});  // 25.0 deg, magnetometer 2
+  run_ms(1000);  // 10 reads at 10 Hz
+  auto s = samples();
+  ASSERT_GE(s.size(), 4u);
+  for (size_t i = 1; i < s.size(); ++i) {
+    EXPECT_FLOAT_EQ(s[i].heading_deg, 28.5f);
+    EXPECT_EQ(s[i].heading_calibration, 2);
+    EXPECT_GT(s[i].heading_time_us, 0u);
+    EXPECT_LE(s[i].time_us - s[i].heading_time_us, 100000u);  // read at 10 Hz
+  }
+  EXPECT_TRUE(hal.compass.empty());
+  const uint64_t last = fw.compass().reading().time_us;  // the tenth read may come after the last sample
+  received.clear();
+  run_ms(1000);  // compass silent: stale after COMPASS_MS (500 ms)
+  s = samples();
+  ASSERT_GE(s.size(), 4u);
+  for (auto& x : s) {
+    EXPECT_EQ(x.heading_time_us, last);
+    if (x.time_us - last > 500000) {
+      EXPECT_TRUE(std::isnan(x.heading_deg));
+      EXPECT_EQ(x.heading_calibration, 0);
+    } else {
+      EXPECT_FLOAT_EQ(x.heading_deg, 28.5f);
+    }
+  }
+  EXPECT_TRUE(std::isnan(s.back().heading_deg));
 }

@@ -17,6 +17,13 @@ class Hal {
   virtual size_t sbes_read(uint8_t* buf, size_t cap) = 0;
   virtual void sbes_write(const uint8_t* buf, size_t len) = 0;
   virtual void set_pwm(uint16_t left_us, uint16_t right_us) = 0;
+  // The compass's register block (CompassParser's layout) into regs; 0 when
+  // the boat has no compass or the bus did not answer.
+  virtual size_t compass_read(uint8_t* regs, size_t cap) {
+    (void)regs;
+    (void)cap;
+    return 0;
+  }
 };
 
 }  // namespace asv

@@ -20,6 +20,8 @@ const ParamDef kParamDefs[kParamCount] = {
     {"FS_GNSS_MS", 200.0f, 10000.0f, 1000.0f},
     {"FS_SBES_MS", 200.0f, 10000.0f, 1000.0f},
     {"FS_STALL_N", 0.0f, 100.0f, 5.0f},      // consecutive overrun control ticks = stalled (0: off)
+    {"COMPASS_OFS", -180.0f, 180.0f, 0.0f},  // declination (east +) + mounting yaw, degrees
+    {"COMPASS_MS", 50.0f, 5000.0f, 500.0f},  // compass reading age limit
 };
 
 namespace {
@@ -30,6 +32,7 @@ void run_io(void* v, uint64_t now) { static_cast<Vehicle*>(v)->io(now); }
 void run_control(void* v, uint64_t now) { static_cast<Vehicle*>(v)->control_tick(now); }
 void run_sbes(void* v, uint64_t now) { static_cast<Vehicle*>(v)->sbes_tick(now); }
 void run_telemetry(void* v, uint64_t now) { static_cast<Vehicle*>(v)->telemetry_tick(now); }
+void run_compass(void* v, uint64_t now) { static_cast<Vehicle*>(v)->compass_tick(now); }
 
 const char* failsafe_name(uint16_t bit) {
   switch (bit) {
@@ -53,8 +56,9 @@ Vehicle::Vehicle(Hal& hal, ParamStore& store)
       tasks_{{"io", 1000, 500, &run_io, this, 0, 0, 0, 0, false},
              {"control", 200000, 2000, &run_control, this, 0, 0, 0, 0, false},
              {"sbes", 100000, 200, &run_sbes, this, 0, 0, 0, 0, false},
-             {"telemetry", 200000, 2000, &run_telemetry, this, 0, 0, 0, 0, false}},
-      scheduler_(tasks_, 4, &hal_clock, &hal) {}
+             {"telemetry", 200000, 2000, &run_telemetry, this, 0, 0, 0, 0, false},
+             {"compass", 100000, 500, &run_compass, this, 0, 0, 0, 0, false}},
+      scheduler_(tasks_, 5, &hal_clock, &hal) {}
 
 void Vehicle::init() {
   params_.load();
@@ -117,6 +121,12 @@ void Vehicle::io(uint64_t now_us) {
   }
 }
 
+void Vehicle::compass_tick(uint64_t now_us) {
+  uint8_t regs[CompassParser::kRegisterBytes];
+  const size_t n = hal_.compass_read(regs, sizeof regs);
+  if (n > 0) compass_.on_registers(regs, n, now_us, params_.get(kParamCompassOffset));
+}
+
 void Vehicle::sbes_tick(uint64_t now_us) {
   if (params_.get(kParamSbesProtocol) >= 0.5f) return;  // NMEA sounders stream on their own
   if (!sbes_schedule_.request_due(now_us)) return;
@@ -145,11 +155,13 @@ void Vehicle::control_tick(uint64_t now_us) {
   sample_time_[seq_ % kSampleHistory] = now_us;
   const bool fresh = sbes_schedule_.take_fresh(depth_, now_us);
   const GnssFix& fix = gnss_.fix();
+  const CompassReading& compass = compass_.reading();
+  const float heading = compass_.heading_deg(now_us, static_cast<uint32_t>(params_.get(kParamCompassMs) * 1000.0f));
   mavlink_message_t msg;
   mavlink_msg_asv_sample_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, now_us, depth_.time_us, fix.time_us, seq_, fix.lat_e7, fix.lon_e7,
                                      depth_.time_us ? depth_.depth_m : NAN, fix.speed_mps, fix.course_deg, fix.hdop, cmd_latency_us_, pwm_.left_us, pwm_.right_us,
                                      failsafe_, static_cast<uint16_t>(scheduler_.total_overruns()), depth_.confidence, fresh ? 1 : 0, fix.fix_type,
-                                     fix.satellites, depth_interval_us_);
+                                     fix.satellites, depth_interval_us_, heading, compass.time_us, isnan(heading) ? 0 : compass.calibration);
   send(msg);
   if (fresh) {
     mavlink_msg_distance_sensor_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, static_cast<uint32_t>(now_us / 1000), 20, 10000,

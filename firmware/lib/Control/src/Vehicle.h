@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "Compass.h"
 #include "Failsafe.h"
 #include "Gnss.h"
 #include "Hal.h"
@@ -31,6 +32,8 @@ enum ParamIndex : uint8_t {
   kParamFsGnssMs,
   kParamFsSbesMs,
   kParamFsStallTicks,  // consecutive overrun ticks that count as a stalled loop (0: off)
+  kParamCompassOffset,  // degrees added to the compass heading: declination + mounting yaw
+  kParamCompassMs,      // a compass reading older than this is no heading (NaN)
   kParamCount
 };
 
@@ -53,6 +56,7 @@ class Vehicle {
   void control_tick(uint64_t now_us);
   void sbes_tick(uint64_t now_us);
   void telemetry_tick(uint64_t now_us);
+  void compass_tick(uint64_t now_us);
 
   bool armed() const { return armed_; }
   uint16_t failsafe() const { return failsafe_; }
@@ -62,6 +66,7 @@ class Vehicle {
   const Scheduler& scheduler() const { return scheduler_; }
   const Link& link() const { return link_; }
   const Params& params() const { return params_; }
+  const CompassParser& compass() const { return compass_; }
   void set_signing_key(const uint8_t key[32], uint64_t timestamp) { link_.set_signing_key(key, timestamp); }
 
  private:
@@ -82,9 +87,10 @@ class Vehicle {
   GnssParser gnss_;
   PingParser ping_;
   NmeaDepthParser nmea_depth_;
+  CompassParser compass_;
   SbesSchedule sbes_schedule_;
   Link link_;
-  Task tasks_[4];
+  Task tasks_[5];
   Scheduler scheduler_;
 
   bool armed_ = false;

@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "Crc.h"  // before the generated headers: their crc_accumulate
 #include "asv/mavlink.h"
 
 namespace asv {
