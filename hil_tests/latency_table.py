@@ -5,6 +5,7 @@ sample -> command latency of the real companion over a clean or faulty link.
     python hil_tests/latency_table.py
 """
 
+import argparse
 import sys
 import tempfile
 from pathlib import Path
@@ -24,7 +25,8 @@ SCENARIOS = [
 ]
 
 
-def main() -> int:
+def main(argv=None) -> int:
+    argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter).parse_args(argv)
     frame = LocalFrame(46.0, 11.0)
     print("| scenario | injected | outcome | sample→command latency p50 / p95 / p99 (ms) | damaged frames seen |")
     print("|---|---|---|---|---|")

@@ -20,8 +20,9 @@ handshake, arming) the clock follows the wall clock, as on the boat.
 
 The boat is the training dynamics (`training.dynamics`) driven by the PWM the
 firmware outputs; GNSS (GGA + RMC, speed and course over ground) goes out at
-5 Hz, and each ping request is answered with the map's depth under the boat
-plus noise -- unless a fault switch (`Faults`) says otherwise.
+5 Hz, a compass reading (heading + noise + bias) every 20 ms, and each ping
+request is answered with the map's depth under the boat plus noise -- unless
+a fault switch (`Faults`) says otherwise.
 """
 
 from __future__ import annotations
@@ -61,6 +62,12 @@ class Faults:
     """Water current (m/s, map frame)."""
     thruster_gain: tuple[float, float] = (1.0, 1.0)
     """Each thruster's thrust relative to the model (asymmetric thrusters)."""
+    compass_on: bool = True
+    """The boat has a compass (a BNO055 block every 20 ms); False: none, or gone silent."""
+    compass_noise_deg: float = 2.0
+    """Per reading, Gaussian."""
+    compass_bias_deg: float = 0.0
+    """A constant error (calibration, declination set imprecisely)."""
 
 
 class LockstepWorld:
@@ -97,6 +104,7 @@ class LockstepWorld:
         # The companion judges arrival by the GNSS fix, up to one 0.2 s epoch old.
         self.goal_radius_m = goal_radius_m + goal_slack_m
         self.rng = np.random.default_rng(seed)
+        self.compass_rng = np.random.default_rng([seed, 1])  # its own stream: a compass changes no other draw
         self.step_us = step_us
         self.command_wait_s = command_wait_s
         self.pwm = (1500, 1500)
@@ -268,8 +276,8 @@ class LockstepWorld:
 
     def _run(self) -> None:
         s = self.sitl
-        dyn_us, gnss_us = 10_000, 200_000
-        next_dyn, next_gnss = self.time_us, self.time_us
+        dyn_us, gnss_us, compass_us = 10_000, 200_000, 20_000
+        next_dyn, next_gnss, next_compass = self.time_us, self.time_us, self.time_us
         wall0, sim0 = time.monotonic(), self.time_us
         prev_xy = self.state.xy()[0].copy()
         while not self._stop.is_set():
@@ -292,6 +300,12 @@ class LockstepWorld:
                 xy = self.state.xy()[0]
                 self.track.append((t / 1e6, float(xy[0]), float(xy[1])))
                 self._judge(t / 1e6, xy)
+            if t >= next_compass:
+                next_compass += compass_us
+                f = self.faults
+                if f.compass_on:
+                    bow = math.degrees(math.pi / 2 - float(self.state.psi[0]))  # map yaw -> 0 = north, clockwise
+                    s.send_compass(bow + f.compass_bias_deg + self.compass_rng.normal(0.0, f.compass_noise_deg))
             if t >= next_gnss:
                 next_gnss += gnss_us
                 xy = self.state.xy()[0]

@@ -130,13 +130,15 @@ class Flight:
     (map k mod the maps, the simulator's sampler with seed k), started; the
     caller steers faults through `world.faults` and ends it with close()."""
 
-    def __init__(self, tmp_path: Path, maps: MapSet, k: int, faults: Faults | None = None, policy: Path = Path("models/default.onnx"), mission_s: float = 80.0):
+    def __init__(
+        self, tmp_path: Path, maps: MapSet, k: int, faults: Faults | None = None, policy: Path = Path("models/default.onnx"), mission_s: float = 80.0, extra: str = ""
+    ):
         one = MapSet([maps.maps[k % maps.n_maps]], maps.task)
         _, start, target, heading, _ = pick_episode(one, 0, k)
         self.fw = Sitl(tmp_path, lockstep=True)
         self.world = LockstepWorld(self.fw, one, 0, LocalFrame(*ORIGIN), start, heading, tmp_path / "link.pty", target_xy=target, faults=faults, seed=k)
         self.mission = tmp_path / "lake.yaml"
-        self.mission.write_text(mission_yaml(self.world.link_path, target, one, policy, mission_s))
+        self.mission.write_text(mission_yaml(self.world.link_path, target, one, policy, mission_s, extra))
         self.tmp_path = tmp_path
         self.proc = subprocess.Popen([sys.executable, "-m", "companion", "run", "--mission", str(self.mission)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 

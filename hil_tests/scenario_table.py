@@ -44,6 +44,9 @@ SCENARIOS = [
     scenario("echosounder dropouts", "20 % of pings unanswered", Faults(sbes_dropout=0.2)),
     scenario("noisy echosounder", "σ = 8 cm", Faults(sbes_noise_m=0.08)),
     scenario("water current", "0.1 m/s from the west", Faults(current_xy=(0.1, 0.0))),
+    scenario("compass biased", "+8° error, σ 3°", Faults(compass_bias_deg=8.0, compass_noise_deg=3.0)),
+    scenario("no compass", "heading from the GNSS course", Faults(compass_on=False)),
+    scenario("compass silent", f"no readings from t = {T_FAULT_S:g} s", event="compass"),
     scenario("GNSS lost", f"no fix from t = {T_FAULT_S:g} s", event="gnss"),
     scenario("echosounder silent", f"no answers from t = {T_FAULT_S:g} s", event="sbes"),
     scenario("companion killed", f"kill -9 at t = {T_FAULT_S:g} s", event="kill"),
@@ -66,6 +69,8 @@ def run(sc, maps, k, policy) -> str:
                     w.faults.gnss_fix = False
                 elif sc["event"] == "sbes":
                     w.faults.sbes_on = False
+                elif sc["event"] == "compass":
+                    w.faults.compass_on = False  # heading_source auto: the GNSS course from then on
                 elif sc["event"] in ("kill", "freeze"):
                     os.kill(f.proc.pid, signal.SIGKILL if sc["event"] == "kill" else signal.SIGSTOP)
                     w.wait_until(lambda w: w.time_s > t0 + 3.0, 60)
@@ -89,6 +94,13 @@ def run(sc, maps, k, policy) -> str:
             s = f.summary()
         except (FileNotFoundError, ValueError):
             return f"| {sc['name']} | {sc['injected']} | no summary (companion killed) | – | {note} |"
+        if sc["event"] == "compass" and not note:
+            import csv
+
+            (run_dir,) = (f.tmp_path / "runs").iterdir()
+            with open(run_dir / "samples.csv") as fh:
+                after = [r["heading_source"] for r in csv.DictReader(fh) if int(r["time_us"]) / 1e6 > t0 + 0.8]
+            note = "then heading from " + ", ".join(f"{src} {after.count(src)}" for src in ("compass", "gnss", "dead-reckoned")) + " samples"
         lat = s["sample_to_command_latency_ms"]
         world = "" if w.outcome == "running" else f"; world: {w.outcome.replace('_', ' ')}"
         return f"| {sc['name']} | {sc['injected']} | {s['outcome']} ({s['reason']}{world}) | {lat['p50']} / {lat['p95']} / {lat['p99']} | {note} |"

@@ -33,6 +33,14 @@ def nmea(body: str) -> bytes:
     return f"${body}*{ck:02X}\r\n".encode()
 
 
+def compass_registers(heading_deg: float, calibration: int = 3) -> bytes:
+    """A BNO055's register block as the firmware reads it (firmware/lib/Compass):
+    EUL heading, roll, pitch (int16, 1/16 degree), then CALIB_STAT."""
+    raw = int(round((heading_deg % 360.0) * 16)) % (360 * 16)
+    calib = (calibration & 3) | ((calibration & 3) << 6)  # magnetometer and system alike
+    return struct.pack("<hhhB", raw, 0, 0, calib)
+
+
 def ping_distance_simple(depth_m: float, confidence: int = 95) -> bytes:
     payload = struct.pack("<IB", int(round(depth_m * 1000)), confidence)
     frame = b"BR" + struct.pack("<HHBB", len(payload), 1211, 0, 0) + payload
@@ -144,6 +152,9 @@ class Sitl:
     def send_sbes(self, data: bytes) -> None:
         self._send(b"S", data)
 
+    def send_compass(self, heading_deg: float, calibration: int = 3) -> None:
+        self._send(b"C", compass_registers(heading_deg, calibration))
+
     def _handle(self, data: bytes) -> int | None:
         kind = data[:1]
         if kind == b"P":
@@ -214,7 +225,8 @@ def gnss_sentences(lat: float, lon: float, speed_mps: float = 0.0, course_deg: f
 
 class RealtimeWorld:
     """A world for a real-time SITL: answers ping requests with `depth_m` and
-    sends GNSS at 5 Hz for the position the test sets (`lat`, `lon`, ...)."""
+    sends GNSS at 5 Hz for the position the test sets (`lat`, `lon`, ...), and
+    compass readings at 50 Hz when `compass_deg` is set."""
 
     def __init__(self, sitl: Sitl, lat: float, lon: float, depth_m: float = 1.5):
         self.sitl = sitl
@@ -222,6 +234,8 @@ class RealtimeWorld:
         self.speed_mps, self.course_deg = 0.0, 0.0
         self.fix = True
         self.depth_m: float | None = depth_m
+        self.compass_deg: float | None = None  # None: no compass
+        self.compass_calibration = 3
         self.pwm = (1500, 1500)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
@@ -229,7 +243,7 @@ class RealtimeWorld:
 
     def _run(self) -> None:
         s = self.sitl
-        next_gnss = 0.0
+        next_gnss = next_compass = 0.0
         while not self._stop.is_set():
             r, _, _ = select.select([s.sock], [], [], 0.01)
             if r:
@@ -240,6 +254,9 @@ class RealtimeWorld:
                     _, left, right = struct.unpack("<QHH", data[1:13])
                     self.pwm = (left, right)
             now = time.monotonic()
+            if self.compass_deg is not None and now >= next_compass:
+                next_compass = now + 0.02
+                s.send_compass(self.compass_deg, self.compass_calibration)
             if now >= next_gnss:
                 next_gnss = now + 0.2
                 for sentence in gnss_sentences(self.lat, self.lon, self.speed_mps, self.course_deg, self.fix):

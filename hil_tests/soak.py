@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import json
 import sys
 import tempfile
@@ -60,6 +61,10 @@ def simulate(policy: OnnxPolicy, one: MapSet, seed: int, randomization: str | No
         sbes_dropout=rz.sbes_dropout,
         current_xy=(float(w.current_xy[0, 0]), float(w.current_xy[0, 1])) if rz.current_max_mps > 0 else (0.0, 0.0),
         thruster_gain=(float(w.thruster_gain[0, 0]), float(w.thruster_gain[0, 1])),
+        # The world's compass error is on the map yaw (counter-clockwise); the compass's on the bearing (clockwise).
+        compass_on=not rz.gnss_heading,
+        compass_noise_deg=rz.compass_noise_deg,
+        compass_bias_deg=-math.degrees(float(w.compass_bias[0])),
     )
     for _ in range(w.cfg.max_steps):
         r = w.step(policy(w.obs), auto_reset=False)

@@ -18,10 +18,16 @@ def test_status_reports_link_fix_echosounder_and_parameters(tmp_path):
         world = RealtimeWorld(fw, float(lat), float(lon), depth_m=1.75)
         try:
             r = companion("status", "--link", f"serial://{fw.link_path}:921600", "--seconds", "2.5")
+            no_compass = json.loads(r.stdout)["compass"] if r.returncode == 0 else "failed"
+            world.compass_deg, world.compass_calibration = 123.5, 0
+            r = companion("status", "--link", f"serial://{fw.link_path}:921600", "--seconds", "2.5")
         finally:
             world.close()
     assert r.returncode == 0, r.stderr
     s = json.loads(r.stdout)
+    assert no_compass is None
+    assert s["compass"]["heading_deg"] == 123.5 and s["compass"]["calibration"] == 0
+    assert "figure of eight" in s["compass"]["advice"] and s["compass"]["usable_samples"].startswith("0/")
     assert s["heartbeats"] >= 1 and 4.0 <= s["sample_rate_hz"] <= 6.0
     assert s["gnss"]["fix"] == "3D fix" and abs(s["gnss"]["lat"] - lat) < 1e-5
     assert s["echosounder"]["depth_m"]["last"] == 1.75 and 8 <= s["echosounder"]["rate_hz"] <= 12

@@ -33,9 +33,9 @@ def lakes(tmp_path_factory):
     return MapSet.from_dir(d)
 
 
-def Flight(tmp_path, maps, k, faults=None):
+def Flight(tmp_path, maps, k, faults=None, extra=""):
     """Episode k of `maps` flown by the shipped policy (see mission.Flight)."""
-    return _Flight(tmp_path, maps, k, faults, policy=SHIPPED)
+    return _Flight(tmp_path, maps, k, faults, policy=SHIPPED, extra=extra)
 
 
 def neutral_after(pwm_log, t_s):
@@ -141,5 +141,42 @@ def test_sensor_loss_mid_mission_the_firmware_and_the_companion_both_stop_the_bo
         t_bit = first_bit(world.failsafe_log, bit, t_fault)
         assert t_bit is not None and t_bit <= t_fault + 1.0 + 0.2 + TICK_S + 0.05  # FS_*_MS 1000 after the last good reading
         assert world.wait_until(lambda w: w.pwm == (1500, 1500), 10)
+    finally:
+        f.close()
+
+
+def samples_csv(run_dir):
+    import csv
+
+    with open(run_dir / "samples.csv") as fh:
+        return list(csv.DictReader(fh))
+
+
+@pytest.mark.parametrize("source", ["auto", "compass"])
+def test_compass_silent_mid_mission_auto_falls_back_to_the_gnss_course_compass_stops(tmp_path, lakes, source):
+    f = Flight(tmp_path, lakes, 7, extra=f"heading_source: {source}\n")
+    try:
+        assert f.world.wait_until(lambda w: w.first_command_at is not None and w.time_s > w.first_command_at + 5.0, 60)
+        t_fault = f.world.time_s
+        f.world.faults.compass_on = False
+        if source == "auto":
+            assert f.world.wait_until(lambda w: w.time_s > t_fault + 4.0 or f.proc.poll() is not None, 60)
+            f.proc.send_signal(signal.SIGINT)  # the operator ends it: enough seen
+        f.proc.wait(60)
+        s = f.summary()
+        (run_dir,) = (tmp_path / "runs").iterdir()
+        rows = samples_csv(run_dir)
+        before = [r for r in rows if int(r["time_us"]) / 1e6 < t_fault - 0.2]
+        after = [r for r in rows if int(r["time_us"]) / 1e6 > t_fault + 0.5 + 0.2 + 0.1]  # COMPASS_MS, a read, a tick
+        assert before and all(r["heading_source"] == "compass" for r in before)
+        if source == "compass":
+            assert s["outcome"] == "stopped" and "compass lost" in s["reason"], s
+            t_stop = max(int(r["time_us"]) for r in rows) / 1e6
+            assert t_stop <= t_fault + 0.5 + 1.0 + 0.1 + 2 * TICK_S  # stale after COMPASS_MS, lost after compass_s
+            assert f.world.wait_until(lambda w: w.pwm == (1500, 1500), 10)
+        else:
+            assert "compass" not in s["reason"], s
+            assert after and all(r["heading_source"] in ("gnss", "dead-reckoned") for r in after)
+            assert any(r["heading_source"] == "gnss" for r in after)  # the course while moving
     finally:
         f.close()

@@ -39,6 +39,8 @@ class HilWorld:
         self.rng = np.random.default_rng(seed)
         self.sbes_noise_m = sbes_noise_m
         self.gnss_fix = True
+        self.compass_on = True
+        self.compass_noise_deg = 2.0
         self.sbes_on = True
         self.pwm = (1500, 1500)
         self.track: list[tuple[float, float, float]] = []  # (t, x, y)
@@ -57,7 +59,7 @@ class HilWorld:
         dt = 0.01
         t0 = time.monotonic()
         next_step = t0
-        next_gnss = t0
+        next_gnss = next_compass = t0
         prev_xy = self.state.xy()[0].copy()
         while not self._stop.is_set():
             r, _, _ = select.select([s.sock], [], [], max(0.0, next_step - time.monotonic()))
@@ -81,6 +83,9 @@ class HilWorld:
                 d = self.depth_here()
                 self.min_depth, self.max_depth = min(self.min_depth, d), max(self.max_depth, d)
                 self.track.append((now - t0, float(xy[0]), float(xy[1])))
+            if self.compass_on and now >= next_compass:
+                next_compass = now + 0.02  # the sensor's fusion output, faster than the firmware reads it
+                s.send_compass(math.degrees(math.pi / 2 - float(self.state.psi[0])) + self.rng.normal(0.0, self.compass_noise_deg))
             if now >= next_gnss:
                 v = (xy - prev_xy) / max(now - next_gnss + 0.2, 1e-3)
                 prev_xy = xy.copy()

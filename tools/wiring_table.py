@@ -38,6 +38,10 @@ def table(facts: dict) -> str:
             f"| {side.lower()} thruster ESC signal | GPIO {c[f'Pwm{side}Pin']} | LEDC channel {c[f'Pwm{side}Channel']} | "
             f"{c['PwmFrequencyHz']} Hz PWM, {c['PwmResolutionBits']}-bit, 1100–1900 µs (neutral 1500) |"
         )
+    rows.append(
+        f"| compass (BNO055, 3.3 V, address 0x28) | GPIO {c['CompassSdaPin']} SDA, GPIO {c['CompassSclPin']} SCL | I2C | "
+        f"{c['CompassI2cHz'] // 1000} kHz; optional: without it the heading comes from the GNSS course |"
+    )
     return "\n".join(rows)
 
 

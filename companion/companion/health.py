@@ -1,6 +1,6 @@
 """Look at the boat without running a mission.
 
-    companion status --link serial:///dev/ttyUSB0:921600          one screen: link, GNSS, echosounder, failsafes, parameters
+    companion status --link serial:///dev/ttyUSB0:921600          one screen: link, GNSS, compass, echosounder, failsafes, parameters
     companion calibrate sbes --link ... [--seconds 60]            echosounder rate, jitter and confidence over a minute
 
 Both listen to the firmware's ASV_SAMPLE stream (and ask for its parameters);
@@ -85,6 +85,26 @@ def sbes_figures(samples: list) -> dict:
     }
 
 
+def compass_figures(samples: list) -> dict | None:
+    """The compass as the samples show it: None without one (no reading, or a
+    firmware without the compass fields)."""
+    from .pilot import MIN_COMPASS_CALIBRATION, usable_compass
+
+    read = [s for s in samples if getattr(s, "heading_time_us", 0)]
+    if not read:
+        return None
+    last = read[-1]
+    usable = [h for h in (usable_compass(s) for s in samples) if h is not None]
+    out = {
+        "heading_deg": None if not np.isfinite(last.heading_deg) else round(float(last.heading_deg), 1),
+        "calibration": int(last.heading_calibration),
+        "usable_samples": f"{len(usable)}/{len(samples)}",
+    }
+    if last.heading_calibration < MIN_COMPASS_CALIBRATION:
+        out["advice"] = "magnetometer not calibrated: turn the boat slowly through a figure of eight, away from metal, until calibration reads 3"
+    return out
+
+
 def hear(url: str, seconds: float) -> dict:
     """Open the link, listen (parameters included), close."""
     link = open_link(url)
@@ -108,6 +128,7 @@ def status(url: str, seconds: float = 3.0) -> dict:
         "heartbeats": heard["heartbeats"],
         "sample_rate_hz": rate,
         "gnss": None if last is None else {"fix": FIX_NAMES.get(last.fix_type, str(last.fix_type)), "satellites": last.satellites, "hdop": round(last.hdop, 2), "lat": last.lat * 1e-7, "lon": last.lon * 1e-7},
+        "compass": compass_figures(s),
         "echosounder": sbes_figures(s),
         "failsafes": [] if last is None else [name for bit, name in {1: "not armed", **FAILSAFE_NAMES}.items() if last.failsafe & bit],
         "loop_overruns": None if last is None else last.loop_overruns,

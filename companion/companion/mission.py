@@ -49,6 +49,8 @@ class Timeouts:
     """No fresh depth reading for this long: echosounder silent."""
     gnss_s: float = 1.0
     """No GNSS fix for this long: fix lost."""
+    compass_s: float = 1.0
+    """With heading_source "compass": no usable compass heading for this long: compass lost."""
     connect_s: float = 30.0
     """Waiting for the firmware at start (and per reconnect attempt)."""
     mission_s: float = 600.0
@@ -75,7 +77,12 @@ class Mission:
     log_dir: Path
     signing_key: bytes | None
     gcs_forward: LinkSpec | None
+    heading_source: str = "auto"
+    """"auto": the compass while it gives a usable heading, else the GNSS course
+    estimate; "compass": the compass only (the mission stops without it);
+    "gnss": the GNSS course estimate only (a boat without a compass)."""
 
+HEADING_SOURCES = ("auto", "compass", "gnss")
 
 ALLOWED = {
     "link",
@@ -94,6 +101,7 @@ ALLOWED = {
     "log_dir",
     "signing_key",
     "gcs_forward",
+    "heading_source",
 }
 BELIEF_KEYS = {"cell_size_m", "lengthscale_m", "sigma_sbes_m", "prior_mean_m", "prior_var", "delta", "extrapolation_step_m", "extrapolation_confidence"}
 
@@ -292,6 +300,9 @@ def load_mission(path: str | Path) -> Mission:
     on_loss = raw.get("on_link_loss", "reconnect")
     if on_loss not in ("reconnect", "stop"):
         problems.append(f"on_link_loss: expected 'reconnect' or 'stop', got {on_loss!r}")
+    heading_source = raw.get("heading_source", "auto")
+    if heading_source not in HEADING_SOURCES:
+        problems.append(f"heading_source: expected one of {', '.join(HEADING_SOURCES)}, got {heading_source!r}")
     log_dir = raw.get("log_dir", "runs/missions")
     if not isinstance(log_dir, str):
         problems.append(f"log_dir: expected a directory path, got {log_dir!r}")
@@ -320,6 +331,7 @@ def load_mission(path: str | Path) -> Mission:
         log_dir=Path(log_dir) if Path(log_dir).is_absolute() else Path(os.path.normpath(here / log_dir)),
         signing_key=signing_key,
         gcs_forward=gcs,
+        heading_source=heading_source,
     )
 
 

@@ -52,11 +52,32 @@ def estimate_heading(heading, known, speed_mps, course_rad, last_action, dt_s):
     return np.where(moving, np.where(use_astern, astern, course), predicted), np.asarray(known) | moving
 
 
+MIN_COMPASS_CALIBRATION = 1  # a BNO055 reporting 0 for its magnetometer has not been calibrated
+COMPASS_MAX_AGE_S = 0.5
+
+
+def usable_compass(sample, source: str = "auto") -> float | None:
+    """The compass heading of an ASV_SAMPLE (degrees, 0 = north, clockwise) if
+    the mission may use it and it is usable: read within COMPASS_MAX_AGE_S of
+    the sample, finite, and from a calibrated magnetometer. A firmware without
+    the compass fields reads as heading_time_us 0: no compass."""
+    if source == "gnss":
+        return None
+    t = int(getattr(sample, "heading_time_us", 0) or 0)
+    h = float(getattr(sample, "heading_deg", float("nan")))
+    if t <= 0 or not math.isfinite(h) or int(getattr(sample, "heading_calibration", 0)) < MIN_COMPASS_CALIBRATION:
+        return None
+    if not 0 <= int(sample.time_us) - t <= COMPASS_MAX_AGE_S * 1e6:
+        return None
+    return h
+
+
 @dataclass
 class PilotStep:
     obs: np.ndarray  # (obs_size,) float32
     action: np.ndarray  # (2,) in [-1, 1]
     heading_rad: float
+    heading_source: str  # "compass", "gnss" (course over ground) or "dead-reckoned"
 
 
 class Pilot:
@@ -109,12 +130,21 @@ class Pilot:
             cells = np.nanmean(d.reshape(h, k, w, k), axis=(1, 3)) if np.isfinite(d).any() else np.full((h, w), np.nan)
         b.mean[0] = np.where(np.isfinite(cells), cells, b.cfg.prior_mean_m).astype(np.float32)
 
-    def step(self, time_us: int, xy: tuple[float, float], speed_mps: float, course_deg: float, reading: tuple[float, float, float] | None) -> PilotStep:
-        """One sample: `reading` is (x, y, depth) of a fresh echosounder reading, or None."""
-        # No compass: the GNSS course while moving, dead reckoning in between.
-        dt = max((time_us - self.prev[0]) * 1e-6, 0.0) if self.prev is not None else 0.0
-        h, known = estimate_heading(np.array([self.heading]), np.array([self.heading_known]), np.array([speed_mps]), np.array([math.radians(90.0 - course_deg)]), self.prev_action, dt)
-        self.heading, self.heading_known = float(h[0]), bool(known[0])
+    def step(
+        self, time_us: int, xy: tuple[float, float], speed_mps: float, course_deg: float, reading: tuple[float, float, float] | None, compass_deg: float | None = None
+    ) -> PilotStep:
+        """One sample: `reading` is (x, y, depth) of a fresh echosounder reading, or None;
+        `compass_deg` the usable compass heading (see usable_compass), or None."""
+        if compass_deg is not None:
+            self.heading, self.heading_known = float(_wrap(math.radians(90.0 - compass_deg))), True
+            source = "compass"
+        else:
+            # No compass: the GNSS course while moving, dead reckoning in between (from
+            # the last compass heading, if there was one).
+            dt = max((time_us - self.prev[0]) * 1e-6, 0.0) if self.prev is not None else 0.0
+            h, known = estimate_heading(np.array([self.heading]), np.array([self.heading_known]), np.array([speed_mps]), np.array([math.radians(90.0 - course_deg)]), self.prev_action, dt)
+            self.heading, self.heading_known = float(h[0]), bool(known[0])
+            source = "gnss" if speed_mps > MOVING_MPS else "dead-reckoned"
         surge_accel = yaw_accel = yaw_rate = 0.0
         if self.prev is not None:
             t0, v0, h0, r0 = self.prev
@@ -140,7 +170,7 @@ class Pilot:
         obs = (self.frames.reset(frame) if self.prev is None else self.frames.push(frame))[0]
         self.prev = (time_us, speed_mps, self.heading, yaw_rate)
         action = np.clip(self.policy(obs[None])[0], -1.0, 1.0) if np.isfinite(obs).all() else np.zeros(2)
-        return PilotStep(obs, action, self.heading)
+        return PilotStep(obs, action, self.heading, source)
 
     def commit(self, action: np.ndarray) -> None:
         """The action actually sent (it is the next observation's previous action)."""

@@ -24,6 +24,8 @@ BASE_COLUMNS = [
     "x_m",
     "y_m",
     "heading_rad",
+    "heading_source",
+    "compass_deg",
     "speed_mps",
     "fix_type",
     "depth_m",

@@ -19,7 +19,7 @@ import numpy as np
 
 from .link import Link, LinkLost, open_transport
 from .mission import Mission
-from .pilot import Pilot
+from .pilot import Pilot, usable_compass
 from .policy import OnnxPolicy
 from .runlog import RunLog, plot_report
 from .supervisor import Stop, Supervisor
@@ -191,9 +191,10 @@ class MissionRun:
             self.path_m += math.hypot(x - self.last_xy[0], y - self.last_xy[1])
         if s.fix_type >= 2:
             self.last_xy = (x, y)
-        step = self.pilot.step(int(s.time_us), (x, y), float(s.speed_mps), float(s.course_deg), reading)
+        compass = usable_compass(s, m.heading_source)
+        step = self.pilot.step(int(s.time_us), (x, y), float(s.speed_mps), float(s.course_deg), reading, compass)
         obs = step.obs
-        stop = self.supervisor.check_sample(s, (x, y), obs)
+        stop = self.supervisor.check_sample(s, (x, y), obs, compass)
         if stop is None and self.mission_time_s > m.timeouts.mission_s:
             stop = Stop("stopped", f"mission timeout ({m.timeouts.mission_s:g} s)")
         action = np.zeros(2)
@@ -216,6 +217,8 @@ class MissionRun:
                 "x_m": f"{x:.6f}",
                 "y_m": f"{y:.6f}",
                 "heading_rad": repr(step.heading_rad),
+                "heading_source": step.heading_source,
+                "compass_deg": repr(float("nan") if compass is None else compass),
                 "speed_mps": repr(float(s.speed_mps)),
                 "fix_type": s.fix_type,
                 "depth_m": repr(float(s.depth_m)),

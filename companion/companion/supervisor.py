@@ -24,8 +24,10 @@ class Supervisor:
         self.last_fresh_depth_us: int | None = None
         self.last_fix_us: int | None = None
         self.first_us: int | None = None
+        self.last_compass_us: int | None = None
 
-    def check_sample(self, s, xy: tuple[float, float], obs: np.ndarray | None) -> Stop | None:
+    def check_sample(self, s, xy: tuple[float, float], obs: np.ndarray | None, compass_deg: float | None = None) -> Stop | None:
+        """`compass_deg`: the usable compass heading of this sample (None: none)."""
         m = self.m
         t = int(s.time_us)
         if self.first_us is None:
@@ -42,6 +44,10 @@ class Supervisor:
             return Stop("stopped", "GNSS fix lost")
         if (t - (self.last_fresh_depth_us or self.first_us)) * 1e-6 > m.timeouts.sbes_s:
             return Stop("stopped", "echosounder silent")
+        if compass_deg is not None:
+            self.last_compass_us = t
+        if m.heading_source == "compass" and (t - (self.last_compass_us or self.first_us)) * 1e-6 > m.timeouts.compass_s:
+            return Stop("stopped", "compass lost (heading_source: compass)")
         if s.fix_type >= 2:
             if m.geofence_xy is not None and not point_in_polygon(xy, m.geofence_xy):
                 return Stop("stopped", f"left the geofence at ({xy[0]:.1f}, {xy[1]:.1f}) m")

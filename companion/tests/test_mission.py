@@ -37,6 +37,9 @@ def test_a_good_mission_loads_into_typed_settings(tmp_path, policy_file):
     assert m.target_xy == (30.0, 20.0) and m.depth_limit_m == 3.0 and m.timeouts.heartbeat_s == 2.0
     assert m.policy == policy_file and m.on_link_loss == "reconnect"
     assert m.geofence_xy[2] == (49.0, 49.0)
+    assert m.heading_source == "auto" and m.timeouts.compass_s == 1.0
+    m = load_mission(write(tmp_path, GOOD + "heading_source: gnss\n"))
+    assert m.heading_source == "gnss"
 
 
 def test_target_in_lat_lon_is_projected_into_the_local_frame(tmp_path, policy_file):
@@ -57,6 +60,7 @@ def test_target_in_lat_lon_is_projected_into_the_local_frame(tmp_path, policy_fi
         (("belief: {lengthscale_m: 3.0}", "belief: {lenghtscale_m: 3}"), "belief.lenghtscale_m: unknown field"),
         (("timeouts: {heartbeat_s: 2.0}", "timeouts: {heartbeat_s: 0}"), "timeouts.heartbeat_s: must be > 0"),
         (("depth_limit_m: 3.0", "depth_limit_m: 3.0\ncolour: red"), "colour: unknown field"),
+        (("depth_limit_m: 3.0", "depth_limit_m: 3.0\nheading_source: magnetometer"), "heading_source: expected one of auto, compass, gnss"),
         (("origin: {lat: 46.0, lon: 11.0}", ""), "origin: required"),
     ],
 )

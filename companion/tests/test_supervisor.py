@@ -54,3 +54,21 @@ def test_target_geofence_nonfinite_and_firmware_failsafe():
     assert Supervisor(mission()).check_sample(sample(1), (10, 10), np.array([0.0, np.nan])).reason == "non-finite observation"
     assert "GNSS fix lost" in Supervisor(mission()).check_sample(sample(1, failsafe=8), (10, 10), np.zeros(4)).reason
     assert Supervisor(mission()).check_sample(sample(1, failsafe=4), (10, 10), np.zeros(4)) is None  # stale commands recover by commanding
+
+
+def test_compass_lost_stops_only_a_mission_that_requires_the_compass():
+    samples = [sample(10 + 0.2 * k) for k in range(10)]
+    headings = [90.0 if k < 2 else None for k in range(10)]  # gone after 0.4 s
+
+    def run_compass(sup):
+        for s, h in zip(samples, headings):
+            stop = sup.check_sample(s, (10.0, 10.0), np.zeros(4), h)
+            if stop:
+                return stop, s.time_us
+        return None, None
+
+    stop, t_us = run_compass(Supervisor(mission(heading_source="compass")))
+    assert stop.reason == "compass lost (heading_source: compass)"
+    assert 1.0 < (t_us - samples[1].time_us) * 1e-6 <= 1.0 + 0.2  # timeouts.compass_s after the last heading, within a sample
+    assert run_compass(Supervisor(mission(heading_source="auto")))[0] is None  # auto falls back to the GNSS course
+    assert run_compass(Supervisor(mission(heading_source="gnss")))[0] is None

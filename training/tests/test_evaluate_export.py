@@ -91,8 +91,8 @@ def test_evaluate_cli_can_put_the_deployment_randomization_on(tiny_model, tmp_pa
     from training.cli import main
 
     out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
-    for choice, heading in (("deployment", True), (None, False)):
+    for choice, compass, gnss_heading in (("deployment", True, False), ("deployment_no_compass", False, True), (None, False, False)):
         j = tmp_path / f"{choice}.json"
         main(["evaluate", "--policy", str(out), "--maps", str(lake_dir), "--episodes", "8", "--json", str(j)] + (["--randomization", choice] if choice else []))
         rz = json.loads(j.read_text())["randomization"]
-        assert rz["gnss_heading"] is heading and (rz["latency_mean_s"] > 0) is heading
+        assert rz["compass"] is compass and rz["gnss_heading"] is gnss_heading and (rz["latency_mean_s"] > 0) is (choice is not None)

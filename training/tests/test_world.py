@@ -198,3 +198,60 @@ def test_gnss_heading_turning_in_place_is_dead_reckoned_and_the_pilot_computes_t
             assert w.gnss_speed[0] < 0.15
             turned_true = (w.state.psi[0] - psi0 + math.pi) % (2 * math.pi) - math.pi
             assert w.gnss_heading[0] == pytest.approx(turned_true, abs=0.35)
+
+
+def _wrap(a):
+    return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
+
+
+def test_compass_heading_is_the_true_heading_plus_this_episodes_bias_and_noise(strip_maps):
+    rz = {"compass": True, "compass_noise_deg": 2.0, "compass_bias_deg": 5.0}
+    w = BoatWorld(1, {"variant": "no_gp", "randomization": rz}, seed=3, maps=strip_maps)
+    w.reset()
+    assert w.gnss_heading_known[0]  # known from the first sample, at rest
+    bias = w.compass_bias[0]
+    assert 0 < abs(bias) <= math.radians(5.0)
+    place(w, (20.0, 8.0), 0.3, target=(35.0, 8.0))
+    errors = []
+    for _ in range(150):
+        w.step(np.array([[0.1, 0.6]]), auto_reset=False)  # slow circles: every heading
+        errors.append(_wrap(w.gnss_heading[0] - w.state.psi[0]))
+    errors = np.array(errors)
+    assert np.mean(errors) == pytest.approx(bias, abs=math.radians(0.5))
+    assert np.std(errors) == pytest.approx(math.radians(2.0), rel=0.2)
+
+
+def test_compass_age_lags_the_heading_while_turning(strip_maps):
+    rz = {"compass": True, "compass_age_max_s": 0.1}
+    w = BoatWorld(1, {"variant": "no_gp", "randomization": rz}, seed=0, maps=strip_maps)
+    w.reset()
+    place(w, (20.0, 8.0), 0.0, target=(35.0, 8.0))
+    lags = []
+    for _ in range(40):
+        w.step(np.array([[0.0, 1.0]]), auto_reset=False)  # turning left in place
+        lags.append(_wrap(w.state.psi[0] - w.gnss_heading[0]) / max(w.state.r[0], 1e-6))
+    lags = np.array(lags[10:])  # steady turn
+    assert (lags >= -1e-9).all() and (lags <= 0.1 + 0.05 + 1e-9).all()  # never ahead, at most the age (one substep of rounding)
+    assert 0.02 < lags.mean() < 0.08  # on average half the age
+
+
+def test_a_compass_changes_no_other_draw_of_the_episodes(strip_maps):
+    plain = BoatWorld(4, {"variant": "no_gp", "randomization": {"sbes_dropout": 0.1}}, seed=5, maps=strip_maps)
+    withc = BoatWorld(4, {"variant": "no_gp", "randomization": {"sbes_dropout": 0.1, "compass": True, "compass_noise_deg": 2}}, seed=5, maps=strip_maps)
+    for w in (plain, withc):
+        w.reset()
+    assert np.array_equal(plain.start_xy, withc.start_xy) and np.array_equal(plain.state.psi, withc.state.psi)
+    assert np.array_equal(plain.noise_sbes, withc.noise_sbes) and np.array_equal(plain.noise_dropout, withc.noise_dropout)
+
+
+def test_named_randomizations_and_exclusive_heading_models():
+    from training.config import DEPLOYMENT_RANDOMIZATION, WorldConfig
+
+    d = WorldConfig.from_any({"randomization": "deployment"}).randomization
+    assert d == DEPLOYMENT_RANDOMIZATION and d.compass and not d.gnss_heading
+    n = WorldConfig.from_any({"randomization": "deployment_no_compass"}).randomization
+    assert n.gnss_heading and not n.compass and n.latency_mean_s == d.latency_mean_s and n.current_max_mps == d.current_max_mps
+    with pytest.raises(ValueError, match="exclude each other"):
+        WorldConfig.from_any({"randomization": {"gnss_heading": True, "compass": True}})
+    with pytest.raises(ValueError, match="unknown 'deploy'"):
+        WorldConfig.from_any({"randomization": "deploy"})

@@ -222,7 +222,11 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--episodes", type=int, default=1000)
     v.add_argument("--seed", type=int, default=0)
     v.add_argument("--json", help="metrics here, and every episode in the .episodes.csv beside it")
-    v.add_argument("--randomization", choices=("none", "deployment"), help="override the policy's training world: none, or deployment (what the boat sees)")
+    v.add_argument(
+        "--randomization",
+        choices=("none", "deployment", "deployment_no_compass"),
+        help="override the policy's training world: none, deployment (what the boat with its compass sees) or deployment_no_compass",
+    )
     v.set_defaults(func=cmd_evaluate)
 
     x = sub.add_parser("export", help="SB3 SAC model -> ONNX (checked against the SB3 actor)")

@@ -42,11 +42,27 @@ class RandomizationConfig:
     thruster_asymmetry: float = 0.0
     """Each thruster's thrust gain is drawn in [1 - a, 1 + a] per episode."""
     gnss_heading: bool = False
-    """Observe what the boat knows instead of the true state: heading from the
-    course over ground while moving faster than 0.15 m/s, else dead-reckoned
-    from the last yaw command (unknown, 0, at the start), accelerations from
-    the speed over ground and that heading -- exactly what companion.pilot
-    computes on the boat."""
+    """A boat without a compass: observe what it knows instead of the true
+    state -- heading from the course over ground while moving faster than
+    0.15 m/s, else dead-reckoned from the last yaw command (unknown, 0, at the
+    start), accelerations from the speed over ground and that heading --
+    exactly what companion.pilot computes on the boat."""
+    compass: bool = False
+    """A boat with a compass (firmware/lib/Compass): the heading observed is the
+    true one as read up to compass_age_max_s before the sample, plus a
+    per-episode bias and per-sample noise; accelerations from the speed over
+    ground and that heading, as companion.pilot computes them."""
+    compass_noise_deg: float = 0.0
+    """Per sample, Gaussian (degrees)."""
+    compass_bias_deg: float = 0.0
+    """Per episode a constant error uniform in +/- this (calibration residue,
+    magnetic declination or mounting set imprecisely; degrees)."""
+    compass_age_max_s: float = 0.0
+    """The firmware reads the compass at 10 Hz: a sample's heading is up to this old."""
+
+    def __post_init__(self) -> None:
+        if self.gnss_heading and self.compass:
+            raise ValueError("randomization: gnss_heading (no compass) and compass exclude each other")
 
 
 DEPLOYMENT_RANDOMIZATION = RandomizationConfig(
@@ -57,8 +73,21 @@ DEPLOYMENT_RANDOMIZATION = RandomizationConfig(
     sbes_dropout=0.05,
     sbes_age_max_s=0.1,
     thruster_asymmetry=0.1,
-    gnss_heading=True,
+    compass=True,
+    compass_noise_deg=2.0,
+    compass_bias_deg=5.0,
+    compass_age_max_s=0.1,
 )
+"""The reference boat on the water (docs/hardware.md: with the BNO055 compass).
+2 degrees of noise and up to 5 degrees of bias are worse than the sensor's
+datasheet (+/- 2.5 degrees calibrated): thrusters and batteries sit near it."""
+
+DEPLOYMENT_NO_COMPASS_RANDOMIZATION = dataclasses.replace(
+    DEPLOYMENT_RANDOMIZATION, compass=False, compass_noise_deg=0.0, compass_bias_deg=0.0, compass_age_max_s=0.0, gnss_heading=True
+)
+"""The same boat without a compass: heading from the GNSS course (companion.pilot.estimate_heading)."""
+
+NAMED_RANDOMIZATIONS = {"none": None, "off": None, "deployment": DEPLOYMENT_RANDOMIZATION, "deployment_no_compass": DEPLOYMENT_NO_COMPASS_RANDOMIZATION}
 
 
 @dataclass(frozen=True)
@@ -137,10 +166,10 @@ def _merge(base, overrides: dict, where: str):
         if key not in names:
             raise ValueError(f"{where}: unknown key {key!r}; expected one of {sorted(names)}")
         current = getattr(base, key)
-        if key == "randomization" and value == "deployment":
-            value = DEPLOYMENT_RANDOMIZATION
-        elif key == "randomization" and value in ("none", "off"):
-            value = RandomizationConfig()
+        if key == "randomization" and isinstance(value, str):
+            if value not in NAMED_RANDOMIZATIONS:
+                raise ValueError(f"{where}.randomization: unknown {value!r}; expected a mapping or one of {sorted(NAMED_RANDOMIZATIONS)}")
+            value = NAMED_RANDOMIZATIONS[value] or RandomizationConfig()
         if dataclasses.is_dataclass(current) and isinstance(value, Mapping):
             value = _merge(current, dict(value), f"{where}.{key}")
         elif isinstance(current, tuple) and isinstance(value, list):

@@ -29,6 +29,10 @@ RUNNING, SUCCESS, DEPTH_BREAK, LEFT_MAP, TIMEOUT = 0, 1, 2, 3, 4
 OUTCOME_NAMES = {RUNNING: "running", SUCCESS: "success", DEPTH_BREAK: "depth_break", LEFT_MAP: "left_map", TIMEOUT: "timeout"}
 
 
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
 def r_depth(z_m: np.ndarray, depth_limit_m: float) -> np.ndarray:
     """Paper Eq. (r_depth): 0 in [L/3, 2L/3), rising linearly to 1 at 0 and at L.
 
@@ -115,6 +119,9 @@ class BoatWorld:
         self.noise_dropout = np.zeros((n, steps), dtype=bool)
         self.noise_latency = np.zeros((n, steps))
         self.noise_age = np.zeros((n, steps))
+        self.compass_bias = np.zeros(n)  # this episode's compass error (rad)
+        self.noise_compass = np.zeros((n, steps))
+        self.noise_compass_age = np.zeros((n, steps))
         self.rngs = [np.random.default_rng(None if seed is None else seed + i) for i in range(n)]
         self.episodes = np.zeros(n, dtype=np.int64)
         self.last_u = np.zeros(n)  # velocities at the end of the last step, before any reset
@@ -174,10 +181,18 @@ class BoatWorld:
             self.noise_dropout[i, 0] = False  # an episode starts with a reading
             self.noise_latency[i] = np.clip(rz.latency_mean_s + rng.uniform(-1, 1, t) * rz.latency_jitter_s, 0.0, cfg.dt_s)
             self.noise_age[i] = rng.uniform(0.0, rz.sbes_age_max_s, t)
+            if rz.compass:  # drawn last, and only with a compass: other worlds keep their episodes
+                self.compass_bias[i] = np.radians(rng.uniform(-rz.compass_bias_deg, rz.compass_bias_deg))
+                self.noise_compass[i] = np.radians(rng.normal(0.0, 1.0, t) * rz.compass_noise_deg)
+                self.noise_compass_age[i] = rng.uniform(0.0, rz.compass_age_max_s, t)
         for name in ("u", "v", "r", "thrust_left", "thrust_right"):
             getattr(s, name)[idx] = 0.0
-        self.gnss_heading[idx] = 0.0  # unknown until the boat moves
-        self.gnss_heading_known[idx] = False
+        if rz.compass:  # known from the first sample on
+            self.gnss_heading[idx] = _wrap(s.psi[idx] + self.compass_bias[idx] + self.noise_compass[idx, 0])
+            self.gnss_heading_known[idx] = True
+        else:
+            self.gnss_heading[idx] = 0.0  # unknown until the boat moves
+            self.gnss_heading_known[idx] = False
         self.gnss_speed[idx] = 0.0
         self.gnss_yaw_rate[idx] = 0.0
         self.steps[idx] = 0
@@ -228,7 +243,8 @@ class BoatWorld:
             grads = self.true_gradients(xy)
         elif spec.gradients == "external":
             grads = self._lstm_gradients(surge_accel, yaw_accel, mask)
-        heading = self.gnss_heading if self.cfg.randomization.gnss_heading else self.state.psi
+        rz = self.cfg.randomization
+        heading = self.gnss_heading if (rz.gnss_heading or rz.compass) else self.state.psi
         return build_frame(
             self.obs_cfg,
             xy=xy,
@@ -242,15 +258,19 @@ class BoatWorld:
             gradients=grads,
         )
 
-    def _gnss_motion(self, xy_before: np.ndarray, xy: np.ndarray, dts: float) -> tuple[np.ndarray, np.ndarray]:
-        """Speed and course over ground as a GNSS reports them, then the pilot's estimates."""
+    def _gnss_motion(self, xy_before: np.ndarray, xy: np.ndarray, dts: float, compass: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Speed and course over ground as a GNSS reports them, then the pilot's
+        estimates: the heading is the compass's if given, else estimated from the course."""
         from companion.pilot import estimate_heading
 
         dt = self.cfg.dt_s
         vel = (xy - xy_before) / dts  # over the last substep, current included
         speed = np.hypot(vel[:, 0], vel[:, 1])
         course = np.arctan2(vel[:, 1], vel[:, 0])
-        heading, self.gnss_heading_known = estimate_heading(self.gnss_heading, self.gnss_heading_known, speed, course, self.prev_action, dt)
+        if compass is not None:
+            heading = compass
+        else:
+            heading, self.gnss_heading_known = estimate_heading(self.gnss_heading, self.gnss_heading_known, speed, course, self.prev_action, dt)
         yaw_rate = ((heading - self.gnss_heading + np.pi) % (2 * np.pi) - np.pi) / dt
         surge_accel = (speed - self.gnss_speed) / dt
         yaw_accel = (yaw_rate - self.gnss_yaw_rate) / dt
@@ -273,6 +293,7 @@ class BoatWorld:
         dts = cfg.dt_s / cfg.substeps
         u0, r0 = s.u.copy(), s.r.copy()
         positions = [s.xy()]
+        headings = [s.psi.copy()]
         unsafe = np.zeros(n, dtype=bool)
         left_map = np.zeros(n, dtype=bool)
         w_m, h_m = ms.extent_m
@@ -283,6 +304,7 @@ class BoatWorld:
             substep(s, cmd[:, 0], cmd[:, 1], dts, cfg.boat, current)
             xy = s.xy()
             positions.append(xy)
+            headings.append(s.psi.copy())
             off = (xy[:, 0] < 0) | (xy[:, 0] >= w_m) | (xy[:, 1] < 0) | (xy[:, 1] >= h_m)
             d = ms.depth_at(self.map_index, xy)
             unsafe |= ~off & ((d > cfg.task.depth_limit_m) | (d < cfg.task.shore_depth_m))
@@ -322,7 +344,12 @@ class BoatWorld:
 
         self.prev_action = action
         self.last_u, self.last_r = s.u.copy(), s.r.copy()  # survive the auto-reset below
-        if rz.gnss_heading:
+        if rz.compass:  # the heading read up to compass_age_max_s before the sample
+            back_c = np.clip(np.rint(self.noise_compass_age[rows, t] / dts).astype(np.int64), 0, cfg.substeps)
+            psi_read = np.stack(headings, axis=1)[rows, cfg.substeps - back_c]
+            compass = _wrap(psi_read + self.compass_bias + self.noise_compass[rows, t])
+            surge_accel, yaw_accel = self._gnss_motion(positions[-2], xy, dts, compass)
+        elif rz.gnss_heading:
             surge_accel, yaw_accel = self._gnss_motion(positions[-2], xy, dts)
         else:
             surge_accel, yaw_accel = (s.u - u0) / cfg.dt_s, (s.r - r0) / cfg.dt_s

@@ -25,6 +25,9 @@ constexpr uint8_t kPwmLeftChannel = 0;
 constexpr uint8_t kPwmRightChannel = 1;
 constexpr uint32_t kPwmFrequencyHz = 50;
 constexpr uint8_t kPwmResolutionBits = 16;
+constexpr int8_t kCompassSdaPin = 21;  // BNO055 compass, I2C (the ESP32's default pins)
+constexpr int8_t kCompassSclPin = 22;
+constexpr uint32_t kCompassI2cHz = 400000;
 // WIRING-TABLE-END
 
 constexpr uint32_t kLoopTickUs = 1000;  // hardware timer: the scheduler runs every millisecond

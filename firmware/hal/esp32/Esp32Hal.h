@@ -1,4 +1,5 @@
-// The ESP32 HAL: UARTs, LEDC PWM at 50 Hz, a hardware timer tick, and the
+// The ESP32 HAL: UARTs, LEDC PWM at 50 Hz, a hardware timer tick, the BNO055
+// compass on I2C (register reads only; CompassParser interprets them), and the
 // parameter file on LittleFS (JSON via ArduinoJson). Thin on purpose: all logic
 // is in the core, tested on the host.
 #pragma once
@@ -23,12 +24,14 @@ class Esp32Hal : public Hal {
   size_t sbes_read(uint8_t* buf, size_t cap) override { return read(sbes_, buf, cap); }
   void sbes_write(const uint8_t* buf, size_t len) override { sbes_->write(buf, len); }
   void set_pwm(uint16_t left_us, uint16_t right_us) override;
+  size_t compass_read(uint8_t* regs, size_t cap) override;
 
  private:
   static size_t read(HardwareSerial* port, uint8_t* buf, size_t cap);
   HardwareSerial* companion_ = &Serial;
   HardwareSerial* sbes_ = &Serial1;
   HardwareSerial* gnss_ = &Serial2;
+  bool compass_ = false;  // a BNO055 answered at boot
 };
 
 // Parameters in /params.json on LittleFS (ArduinoJson stays inside the HAL).
