@@ -26,3 +26,17 @@ def test_wiring_table_sees_every_port_of_the_board():
     assert facts["consts"]["PwmFrequencyHz"] == 50
     pins = [u["rx"] for u in facts["uarts"].values()] + [u["tx"] for u in facts["uarts"].values()] + [facts["consts"]["PwmLeftPin"], facts["consts"]["PwmRightPin"]]
     assert len(pins) == len(set(pins)), "two signals on one pin"
+
+
+def test_every_firmware_parameter_is_documented_with_its_default():
+    import re
+
+    src = (ROOT / "firmware" / "lib" / "Control" / "src" / "Vehicle.cpp").read_text()
+    params = re.findall(r'\{"([A-Z_]+)", (-?[\d.]+)f, (-?[\d.]+)f, (-?[\d.]+)f\}', src)
+    assert len(params) >= 16
+    doc = (ROOT / "firmware" / "README.md").read_text()
+    rows = {line.split("|")[1].strip(): line for line in doc.splitlines() if line.startswith("| `")}
+    for name, _lo, _hi, default in params:
+        row = next((line for key, line in rows.items() if f"`{name}`" in key), None)
+        assert row is not None, f"firmware/README.md: parameter {name} is not documented"
+        assert f"{float(default):g}" in row.split("|")[2], f"firmware/README.md: {name} default {default} not in its row"
