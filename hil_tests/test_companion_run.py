@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from companion.geo import LocalFrame
+from companion.runlog import BASE_COLUMNS
 from policy_factory import make_policy
 from sitl import RealtimeWorld, Sitl
 
@@ -98,7 +99,7 @@ def test_handshake_command_per_sample_and_target_reached(tmp_path, boat):
     seqs = [int(r.split(",")[2]) for r in rows[1:]]
     assert seqs == list(range(seqs[0], seqs[0] + len(seqs)))  # one command per sample, in order
     # The firmware measured the sample -> command latency of our commands.
-    lat = [float(r.split(",")[18]) for r in rows[2:]]
+    lat = [float(r.split(",")[BASE_COLUMNS.index("fw_command_latency_ms")]) for r in rows[2:]]
     assert max(lat) > 0 and max(lat) < 150
     events = (run_dir(tmp_path) / "events.log").read_text()
     assert "armed" in events and "disarmed" in events

@@ -48,7 +48,9 @@ def test_latency_and_jitter_50_30_ms_the_mission_still_runs_and_the_latency_is_m
             world.close()
     assert s["outcome"] == "success", out
     # Firmware-measured sample -> command latency: both directions delayed 20..80 ms, plus compute.
-    lat_ms = np.array([float(r.split(",")[18]) for r in (run / "samples.csv").read_text().splitlines()[2:]])
+    from companion.runlog import read_samples
+
+    lat_ms = np.array([float(r["fw_command_latency_ms"]) for r in read_samples(run)[1:]])
     lat_ms = lat_ms[lat_ms > 0]
     assert 60 <= np.median(lat_ms) <= 140 and lat_ms.max() < 200
     assert s["sample_to_command_latency_ms"]["p50"] >= 60
