@@ -1,6 +1,8 @@
 """Smoke tests: the real training entry point with tiny budgets."""
 
 import csv
+import json
+from pathlib import Path
 
 import pytest
 import yaml
@@ -99,3 +101,20 @@ def test_sweep_runs_the_grid_as_local_processes_and_reports(tmp_path, lake_dir):
     md = (tmp_path / "results" / "tables.md").read_text()
     assert "| Ours (gp) | 1 |" in md and "| w/o GP | 1 |" in md
     assert cli(["sweep", "--configs", "nonsense", "--seeds", "0", "--dry-run"]) == 2  # "neither a YAML file nor one of ..."
+
+
+def test_report_counts_runs_of_one_seed_once_the_newest(tmp_path):
+    import yaml
+
+    from training.report import load_runs, one_per_seed, tables_markdown
+
+    for name, variant, seed, sr in (("gp__paper__0__20260101-100000", "gp", 0, 0.5), ("gp__paper__0__20260102-100000", "gp", 0, 0.7), ("gp__paper__1__20260101-120000", "gp", 1, 0.6)):
+        d = tmp_path / name
+        d.mkdir()
+        (d / "config.yaml").write_text(yaml.safe_dump({"name": "paper", "seed": seed, "world": {"variant": variant}}))
+        (d / "eval_test.json").write_text(json.dumps({"success_rate": sr, "efficiency_score": 0.1, "depth_break_rate": 0.1, "velocity_smoothness": 0.1, "heading_smoothness": 0.1, "episodes": 10}))
+    runs = load_runs(tmp_path)
+    kept = one_per_seed(runs)
+    assert sorted(Path(r["dir"]).name for r in kept) == ["gp__paper__0__20260102-100000", "gp__paper__1__20260101-120000"]
+    row = next(line for line in tables_markdown(runs).splitlines() if line.startswith("| Ours (gp)"))
+    assert "| 2 |" in row and "65.00 ± 7.07" in row  # (70 + 60) / 2, not the stale 50

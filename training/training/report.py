@@ -106,7 +106,8 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
         row = {"dir": run, "variant": (cfg.get("world") or {}).get("variant", "gp"), "algo": cfg.get("algo", "sac"), "seed": cfg.get("seed", 0), "name": cfg.get("name", "")}
         row["key"] = "saclag" if row["algo"] == "saclag" else row["variant"]
         if (cfg.get("world") or {}).get("randomization") not in (None, "none", "off"):
-            row["key"] += "-deployment"  # not a row of the paper's tables (they are without randomization)
+            # Not a row of the paper's tables (they are without randomization); one key per experiment.
+            row["key"] += "-" + (row["name"] if str(row["name"]).startswith("deployment") else "deployment")
         curve = run / "eval.csv"
         if curve.exists():
             with open(curve) as f:
@@ -116,6 +117,16 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
             row["test"] = json.loads(test.read_text())
         runs.append(row)
     return runs
+
+
+def one_per_seed(runs: list[dict]) -> list[dict]:
+    """Several runs of one experiment with the same seed (a restart, a second
+    try) are not several seeds: keep the newest of each (run directories end
+    in their start time)."""
+    newest: dict[tuple, dict] = {}
+    for r in sorted(runs, key=lambda r: Path(r["dir"]).name.rsplit("__", 1)[-1]):
+        newest[(r["key"], r["seed"])] = r
+    return [r for r in runs if newest[(r["key"], r["seed"])] is r]
 
 
 def _cell(values: list[float], scale: float) -> str:
@@ -130,7 +141,7 @@ def _cell(values: list[float], scale: float) -> str:
 
 def tables_markdown(runs: list[dict]) -> str:
     by = defaultdict(list)
-    for r in runs:
+    for r in one_per_seed(runs):
         if "test" in r:
             by[r["key"]].append(r["test"])
     out = []
@@ -155,7 +166,7 @@ def plot_curves(runs: list[dict], path: str | Path) -> None:
     import matplotlib.pyplot as plt
 
     by = defaultdict(list)
-    for r in runs:
+    for r in one_per_seed(runs):
         if r.get("curve"):
             by[r["key"]].append(np.array(r["curve"]))
     fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
