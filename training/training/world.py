@@ -293,7 +293,7 @@ class BoatWorld:
         dts = cfg.dt_s / cfg.substeps
         u0, r0 = s.u.copy(), s.r.copy()
         positions = [s.xy()]
-        headings = [s.psi.copy()]
+        headings = [s.psi.copy()] if rz.compass else None  # the compass reads a past heading
         unsafe = np.zeros(n, dtype=bool)
         left_map = np.zeros(n, dtype=bool)
         w_m, h_m = ms.extent_m
@@ -304,7 +304,8 @@ class BoatWorld:
             substep(s, cmd[:, 0], cmd[:, 1], dts, cfg.boat, current)
             xy = s.xy()
             positions.append(xy)
-            headings.append(s.psi.copy())
+            if headings is not None:
+                headings.append(s.psi.copy())
             off = (xy[:, 0] < 0) | (xy[:, 0] >= w_m) | (xy[:, 1] < 0) | (xy[:, 1] >= h_m)
             d = ms.depth_at(self.map_index, xy)
             unsafe |= ~off & ((d > cfg.task.depth_limit_m) | (d < cfg.task.shore_depth_m))
