@@ -96,3 +96,8 @@ def test_evaluate_cli_can_put_the_deployment_randomization_on(tiny_model, tmp_pa
         main(["evaluate", "--policy", str(out), "--maps", str(lake_dir), "--episodes", "8", "--json", str(j)] + (["--randomization", choice] if choice else []))
         rz = json.loads(j.read_text())["randomization"]
         assert rz["compass"] is compass and rz["gnss_heading"] is gnss_heading and (rz["latency_mean_s"] > 0) is (choice is not None)
+    j = tmp_path / "short.json"
+    main(["evaluate", "--policy", str(out), "--maps", str(lake_dir), "--episodes", "4", "--max-steps", "3", "--json", str(j)])
+    short = json.loads(j.read_text())
+    assert short["max_steps"] == 3 and short["mean_episode_length"] <= 3  # the time limit overridden
+    assert main(["evaluate", "--policy", str(out), "--maps", str(lake_dir), "--episodes", "4", "--max-steps", "0"]) == 2

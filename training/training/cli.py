@@ -96,7 +96,12 @@ def cmd_train(a) -> int:
 def cmd_evaluate(a) -> int:
     from .evaluate import evaluate, write_episodes_csv
 
-    overrides = {"randomization": a.randomization} if a.randomization else None
+    overrides = {"randomization": a.randomization} if a.randomization else {}
+    if a.max_steps is not None:
+        if a.max_steps < 1:
+            print(f"--max-steps: must be >= 1, got {a.max_steps}", file=sys.stderr)
+            return 2
+        overrides["max_steps"] = a.max_steps
     res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides)
     _write_json(a.json, res)
     if a.json:
@@ -227,6 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("none", "deployment", "deployment_no_compass"),
         help="override the policy's training world: none, deployment (what the boat with its compass sees) or deployment_no_compass",
     )
+    v.add_argument("--max-steps", type=int, help="episode time limit in steps (default: the policy's training world, 400 = 80 s)")
     v.set_defaults(func=cmd_evaluate)
 
     x = sub.add_parser("export", help="SB3 SAC model -> ONNX (checked against the SB3 actor)")

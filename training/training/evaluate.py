@@ -64,6 +64,7 @@ def evaluate(policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, co
             "mean_start_target_distance_m": float(dist.mean()),
             "straight_line_unsafe_fraction": float(straight_line_unsafe(maps, ep["map_index"], ep["start_xy"], ep["target_xy"]).mean()),
             "randomization": _plain(world.cfg.randomization),
+            "max_steps": world.cfg.max_steps,
         }
     )
     return res, ep
