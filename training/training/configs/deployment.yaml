@@ -1,5 +1,6 @@
 # The deployment policy (models/default.onnx): the gp variant with the deployment
-# randomization on (current, latency, SBES noise and dropouts, thruster asymmetry).
+# randomization on (the compass, current, latency, SBES noise, dropouts and age,
+# thruster asymmetry: training/training/config.py, DEPLOYMENT_RANDOMIZATION).
 # Budget: 16 boats, 4 gradient steps per vectorized step (1 per 4 transitions):
 # ~60 gradient steps/s on a 2-core CPU -> 2 M transitions in about 2 hours.
 name: deployment

@@ -1,6 +1,6 @@
 # Fine-tuning a trained gp policy into the deployment policy (models/default.onnx):
 #   python -m training train --config training/training/configs/deployment_finetune.yaml --init-model runs/train/<gp run>/best_model.zip
-# The deployment randomization on (no-compass heading, current, latency, SBES noise
+# The deployment randomization on (the compass, current, latency, SBES noise
 # and dropouts, thruster asymmetry). No random warm-up (learning_starts 0: the
 # loaded policy acts from the first step) and a third of the learning rate: with
 # SB3's defaults the fine-tune first unlearned the policy (runs kept in training/results/runs/).
