@@ -46,6 +46,10 @@ randomization:
   sbes_age_max_s: 0.0
   thruster_asymmetry: 0.0
   gnss_heading: false
+  compass: false
+  compass_noise_deg: 0.0
+  compass_bias_deg: 0.0
+  compass_age_max_s: 0.0
 boat:
   mass_kg: 15.0
   added_mass_surge_kg: 1.5
