@@ -40,7 +40,7 @@ import numpy as np
 
 from companion import dialect
 from companion.geo import LocalFrame
-from sitl import RelayPorts, Sitl, gnss_sentences, ping_distance_simple
+from sitl import RelayPorts, Sitl, bow_heading_deg, gnss_sentences, ping_distance_simple
 from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
 from training.mapset import MapSet
 from training.mixer import MixerConfig, pwm_to_thrust
@@ -304,8 +304,7 @@ class LockstepWorld:
                 next_compass += compass_us
                 f = self.faults
                 if f.compass_on:
-                    bow = math.degrees(math.pi / 2 - float(self.state.psi[0]))  # map yaw -> 0 = north, clockwise
-                    s.send_compass(bow + f.compass_bias_deg + self.compass_rng.normal(0.0, f.compass_noise_deg))
+                    s.send_compass(bow_heading_deg(float(self.state.psi[0])) + f.compass_bias_deg + self.compass_rng.normal(0.0, f.compass_noise_deg))
             if t >= next_gnss:
                 next_gnss += gnss_us
                 xy = self.state.xy()[0]

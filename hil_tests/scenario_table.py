@@ -95,11 +95,10 @@ def run(sc, maps, k, policy) -> str:
         except (FileNotFoundError, ValueError):
             return f"| {sc['name']} | {sc['injected']} | no summary (companion killed) | – | {note} |"
         if sc["event"] == "compass" and not note:
-            import csv
+            from companion.runlog import read_samples
 
             (run_dir,) = (f.tmp_path / "runs").iterdir()
-            with open(run_dir / "samples.csv") as fh:
-                after = [r["heading_source"] for r in csv.DictReader(fh) if int(r["time_us"]) / 1e6 > t0 + 0.8]
+            after = [r["heading_source"] for r in read_samples(run_dir) if int(r["time_us"]) / 1e6 > t0 + 0.8]
             note = "then heading from " + ", ".join(f"{src} {after.count(src)}" for src in ("compass", "gnss", "dead-reckoned")) + " samples"
         lat = s["sample_to_command_latency_ms"]
         world = "" if w.outcome == "running" else f"; world: {w.outcome.replace('_', ' ')}"

@@ -15,6 +15,7 @@ import select
 import threading
 import time
 import socket
+import math
 import struct
 import subprocess
 import termios
@@ -31,6 +32,11 @@ def nmea(body: str) -> bytes:
     for ch in body.encode():
         ck ^= ch
     return f"${body}*{ck:02X}\r\n".encode()
+
+
+def bow_heading_deg(psi_rad: float) -> float:
+    """A map-frame yaw (0 = east, counter-clockwise) as a compass reads it (0 = north, clockwise)."""
+    return math.degrees(math.pi / 2 - psi_rad) % 360.0
 
 
 def compass_registers(heading_deg: float, calibration: int = 3) -> bytes:

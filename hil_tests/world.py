@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from companion.geo import LocalFrame
-from sitl import Sitl, gnss_sentences, ping_distance_simple
+from sitl import Sitl, bow_heading_deg, gnss_sentences, ping_distance_simple
 from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
 from training.mapset import MapSet
 from training.mixer import MixerConfig, pwm_to_thrust
@@ -85,7 +85,7 @@ class HilWorld:
                 self.track.append((now - t0, float(xy[0]), float(xy[1])))
             if self.compass_on and now >= next_compass:
                 next_compass = now + 0.02  # the sensor's fusion output, faster than the firmware reads it
-                s.send_compass(math.degrees(math.pi / 2 - float(self.state.psi[0])) + self.rng.normal(0.0, self.compass_noise_deg))
+                s.send_compass(bow_heading_deg(float(self.state.psi[0])) + self.rng.normal(0.0, self.compass_noise_deg))
             if now >= next_gnss:
                 v = (xy - prev_xy) / max(now - next_gnss + 0.2, 1e-3)
                 prev_xy = xy.copy()
