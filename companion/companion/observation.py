@@ -25,7 +25,14 @@ variant                gradients from             uncertainty channel
 ``privileged``         the true map               none
 ``no_gp``              none                       none
 ``lstm``               an external estimator      none
+``gp_ring``            as ``gp``                  confidence proxy, and a ring
 =====================  =========================  ============================
+
+``gp_ring`` is not a row of the paper: beside the ``gp`` features, each frame
+carries the belief's depth (divided by L_d) and its confidence proxy at
+``ring_directions`` bearings (from the bow, counter-clockwise) on each circle
+of ``ring_radii_m`` around the boat -- what the belief remembers of the water
+farther than the four probes, such as a shallow bank the boat met and left.
 """
 
 from __future__ import annotations
@@ -43,6 +50,7 @@ class VariantSpec:
     gradients: str | None  # "belief", "true", "external" or None
     extrapolation: bool
     uncertainty: str | None  # "proxy", "variance" or None
+    ring: bool = False  # belief depth and confidence on rings around the boat
 
 
 VARIANTS: dict[str, VariantSpec] = {
@@ -53,6 +61,7 @@ VARIANTS: dict[str, VariantSpec] = {
     "privileged": VariantSpec("true", False, None),
     "no_gp": VariantSpec(None, False, None),
     "lstm": VariantSpec("external", False, None),
+    "gp_ring": VariantSpec("belief", True, "proxy", ring=True),
 }
 
 BASE_FEATURES = ("range", "bearing", "surge_accel", "yaw_accel", "prev_u", "prev_w", "depth")
@@ -86,6 +95,10 @@ class ObservationConfig:
     """rad/s^2 that maps to 1.0."""
     gradient_scale: float = 1.0
     """Depth slope (m/m) that maps to 1.0."""
+    ring_radii_m: tuple[float, ...] = (4.0, 8.0)
+    """Circles of the ``gp_ring`` variant's belief samples."""
+    ring_directions: int = 8
+    """Samples per circle, evenly spaced from the bow."""
 
     def __post_init__(self) -> None:
         variant_spec(self.variant)
@@ -95,6 +108,8 @@ class ObservationConfig:
             raise ValueError("ObservationConfig: probe_distance_m must be > 0")
         if not self.depth_limit_m > 0:
             raise ValueError("ObservationConfig: depth_limit_m must be > 0")
+        if self.spec.ring and (self.ring_directions < 1 or not self.ring_radii_m or not all(r > 0 for r in self.ring_radii_m)):
+            raise ValueError("ObservationConfig: the ring needs ring_directions >= 1 and radii > 0")
 
     @property
     def spec(self) -> VariantSpec:
@@ -107,6 +122,9 @@ class ObservationConfig:
             names += [f"grad_{d}" for d in DIRECTIONS]
         if self.spec.uncertainty is not None:
             names += [f"{self.spec.uncertainty}_{d}" for d in DIRECTIONS]
+        if self.spec.ring:
+            for field in ("depth", "confidence"):
+                names += [f"ring_{field}_{r:g}m_{round(360 * k / self.ring_directions)}deg" for r in self.ring_radii_m for k in range(self.ring_directions)]
         return tuple(names)
 
     @property
@@ -132,6 +150,15 @@ def probe_points(xy: np.ndarray, heading_rad: np.ndarray, distance_m: float) -> 
     left = np.stack([-s, c], axis=-1)
     dirs = np.stack([fwd, -fwd, left, -left], axis=1)  # (N, 4, 2)
     return np.asarray(xy, dtype=np.float64)[:, None, :] + distance_m * dirs
+
+
+def ring_points(xy: np.ndarray, heading_rad: np.ndarray, radii_m: tuple[float, ...], directions: int) -> np.ndarray:
+    """(N, len(radii) * directions, 2): for each radius, points at bearings
+    ``360 k / directions`` degrees from the bow, counter-clockwise (k = 0 ahead)."""
+    ang = np.asarray(heading_rad, dtype=np.float64)[:, None] + 2.0 * math.pi * np.arange(directions)[None, :] / directions
+    unit = np.stack([np.cos(ang), np.sin(ang)], axis=-1)  # (N, D, 2)
+    pts = [np.asarray(xy, dtype=np.float64)[:, None, :] + r * unit for r in radii_m]
+    return np.concatenate(pts, axis=1)
 
 
 def target_range_bearing(xy: np.ndarray, heading_rad: np.ndarray, target_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -228,4 +255,8 @@ def build_frame(
         out.append(grads / cfg.gradient_scale)
     if uncertainty is not None:
         out.append(uncertainty)
+    if spec.ring:
+        pts = ring_points(xy, heading_rad, cfg.ring_radii_m, cfg.ring_directions)
+        out.append(belief.sample(pts, "mean") / cfg.depth_limit_m)
+        out.append(belief.sample(pts, "confidence"))
     return np.concatenate(out, axis=1).astype(np.float32)

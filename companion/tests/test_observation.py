@@ -95,3 +95,43 @@ def test_frame_stack_keeps_oldest_first_and_resets_by_mask():
     obs = st.reset(first * 0 - 1, np.array([False, True]))
     assert np.array_equal(obs[1], np.full(21, -1.0))
     assert np.array_equal(obs[0, -7:], second[0])
+
+
+def test_ring_points_start_at_the_bow_and_turn_left():
+    from companion.observation import ring_points
+
+    pts = ring_points(np.array([[10.0, 10.0]]), np.array([math.pi / 2]), (4.0, 8.0), 4)  # facing north
+    np.testing.assert_allclose(pts[0], [[10, 14], [6, 10], [10, 6], [14, 10], [10, 18], [2, 10], [10, 2], [18, 10]], atol=1e-12)
+
+
+def test_gp_ring_frame_remembers_a_shallow_bank_beside_the_boat():
+    cfg = ObservationConfig(variant="gp_ring", probe_distance_m=2.0, depth_limit_m=3.0)
+    assert cfg.frame_size == 15 + 2 * 2 * 8
+    assert cfg.feature_names[:15] == ObservationConfig(variant="gp").feature_names
+    bcfg = BeliefConfig(extrapolation=False, prior_mean_m=1.5)
+    belief = GPBelief(bcfg, (60, 60), n=1)
+    bank = np.array([[15.0, 19.0]])  # 4 m to the left of a boat at (15, 15) facing east
+    for _ in range(5):
+        belief.update(bank, np.array([0.3]))
+    f = build_frame(
+        cfg,
+        xy=np.array([[15.0, 15.0]]),
+        heading_rad=np.array([0.0]),
+        target_xy=np.array([[25.0, 15.0]]),
+        surge_accel=np.zeros(1),
+        yaw_accel=np.zeros(1),
+        prev_action=np.zeros((1, 2)),
+        depth_m=np.array([1.5]),
+        belief=belief,
+    )[0]
+    v = dict(zip(cfg.feature_names, f))
+    left, ahead, far = v["ring_depth_4m_90deg"], v["ring_depth_4m_0deg"], v["ring_depth_8m_270deg"]
+    assert left == pytest.approx(0.3 / 3.0, abs=0.02)  # the bank reads shallow
+    assert left < ahead < far  # nearer the bank, shallower
+    assert far == pytest.approx(1.5 / 3.0, abs=1e-6)  # 12 m from it: the prior
+    assert v["ring_confidence_4m_90deg"] > v["ring_confidence_4m_0deg"] > v["ring_confidence_8m_270deg"] == 0.0
+
+
+def test_ring_needs_directions():
+    with pytest.raises(ValueError, match="ring"):
+        ObservationConfig(variant="gp_ring", ring_directions=0)
