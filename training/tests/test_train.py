@@ -118,3 +118,51 @@ def test_report_counts_runs_of_one_seed_once_the_newest(tmp_path):
     assert sorted(Path(r["dir"]).name for r in kept) == ["gp__paper__0__20260102-100000", "gp__paper__1__20260101-120000"]
     row = next(line for line in tables_markdown(runs).splitlines() if line.startswith("| Ours (gp)"))
     assert "| 2 |" in row and "65.00 ± 7.07" in row  # (70 + 60) / 2, not the stale 50
+
+
+def test_report_has_a_table_for_gp_ring_and_the_controllers(tmp_path):
+    import yaml
+
+    from training.report import load_controllers, load_runs, tables_markdown
+
+    metrics = {"efficiency_score": 0.2, "depth_break_rate": 0.05, "velocity_smoothness": 0.1, "heading_smoothness": 0.2, "episodes": 10}
+    d = tmp_path / "runs" / "gp_ring__paper__0__20260101-100000"
+    d.mkdir(parents=True)
+    (d / "config.yaml").write_text(yaml.safe_dump({"name": "paper", "seed": 0, "world": {"variant": "gp_ring"}}))
+    (d / "eval_test.json").write_text(json.dumps({"success_rate": 0.81, **metrics}))
+    plain = tables_markdown(load_runs(tmp_path / "runs"))
+    assert "| gp + belief rings (`gp_ring`) | 1 | 81.00 (1 seed)" in plain
+    assert "goal-seeking" not in plain
+    (tmp_path / "out" / "controllers").mkdir(parents=True)
+    (tmp_path / "out" / "controllers" / "band_follower_test.json").write_text(json.dumps({"success_rate": 0.333, **metrics}))
+    md = tables_markdown(load_runs(tmp_path / "runs"), load_controllers(tmp_path / "out"))
+    row = next(line for line in md.splitlines() if line.startswith("| band follower"))
+    assert row.startswith("| band follower on the GP belief | — | 33.30 | 0.200 | 5.00 |")
+    assert "goal-seeking" not in md  # no file, no row
+
+
+def test_policy_warmup_fills_the_buffer_with_the_policy_not_uniform_actions(lake_dir):
+    import numpy as np
+    import torch
+    from stable_baselines3 import SAC
+
+    from training.config import WorldConfig
+    from training.envs import make_vec_env
+    from training.train import policy_warmup
+
+    env = make_vec_env(4, WorldConfig.from_any({"variant": "gp", "maps_dir": str(lake_dir), "max_steps": 50}), seed=0)
+    kw = dict(learning_starts=1000, buffer_size=2000, batch_size=32, policy_kwargs={"net_arch": [16, 16]}, device="cpu", seed=0)
+    with torch.no_grad():
+        warm, plain = policy_warmup(SAC)("MlpPolicy", env, **kw), SAC("MlpPolicy", env, **kw)
+        for m in (warm, plain):  # an actor that always says "full ahead, hard left"
+            m.actor.mu.weight.zero_()
+            m.actor.mu.bias.copy_(torch.tensor([5.0, 5.0]))
+            m.actor.log_std.weight.zero_()
+            m.actor.log_std.bias.fill_(-5.0)
+            m._last_obs = env.reset()
+    a_warm = np.concatenate([warm._sample_action(1000, None, 4)[0] for _ in range(20)])
+    a_plain = np.concatenate([plain._sample_action(1000, None, 4)[0] for _ in range(20)])
+    assert np.all(a_warm > 0.99)  # the policy's own actions during the warm-up
+    assert a_plain.min() < 0 and a_plain.std() > 0.3  # SB3's uniform warm-up
+    with pytest.raises(ValueError, match="warmup"):
+        TrainConfig(warmup="greedy")

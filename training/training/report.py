@@ -27,6 +27,10 @@ ABLATION_ROWS = [
     ("gp_extrap_variance", "GP + extrapolation + variance"),
     ("gp", "GP + extrapolation + proxy (ours)"),
 ]
+EXTRA_ROWS = [("gp_ring", "gp + belief rings (`gp_ring`)"), ("gp", "Ours (gp), for reference")]
+CONTROLLERS = [("goal_seeking", "goal-seeking controller (ignores depth)"), ("band_follower", "band follower on the GP belief")]
+"""Non-learning controllers: ``<out>/controllers/<name>_test.json``, written by
+``evaluate --policy baseline:<name> --maps data/maps/test --episodes 1000 --json ...``."""
 METRICS = [("success_rate", "SR (%) ↑", 100.0), ("efficiency_score", "ES ↑", 1.0), ("depth_break_rate", "DB (%) ↓", 100.0), ("velocity_smoothness", "VS ↓", 1.0), ("heading_smoothness", "HS ↓", 1.0)]
 
 
@@ -139,7 +143,7 @@ def _cell(values: list[float], scale: float) -> str:
     return fmt.format(v.mean(), v.std(ddof=1))
 
 
-def tables_markdown(runs: list[dict]) -> str:
+def tables_markdown(runs: list[dict], controllers: dict[str, dict] | None = None) -> str:
     by = defaultdict(list)
     for r in one_per_seed(runs):
         if "test" in r:
@@ -156,7 +160,30 @@ def tables_markdown(runs: list[dict]) -> str:
         if by:
             ep = sorted({t["episodes"] for ts in by.values() for t in ts})
             out.append(f"\nEpisodes per seed: {', '.join(map(str, ep))}; mean ± sample std over seeds.\n")
+    if "gp_ring" in by or controllers:
+        out.append("### Beyond the paper's tables (the same unseen maps)\n")
+        out.append("| Method | seeds | " + " | ".join(m[1] for m in METRICS) + " |")
+        out.append("|---|---|" + "---|" * len(METRICS))
+        for key, label in EXTRA_ROWS:
+            tests = by.get(key, [])
+            if tests:
+                out.append(f"| {label} | {len(tests)} | " + " | ".join(_cell([t[m] for t in tests], scale) for m, _, scale in METRICS) + " |")
+        for key, label in CONTROLLERS:
+            res = (controllers or {}).get(key)
+            if res is not None:
+                cells = [f"{res[m] * scale:.2f}" if scale == 100 else f"{res[m]:.3f}" for m, _, scale in METRICS]
+                out.append(f"| {label} | — | " + " | ".join(cells) + " |")
+        out.append("\nControllers learn nothing: one evaluation each (world seed 0), no training seeds.\n")
     return "\n".join(out) + "\n"
+
+
+def load_controllers(out_dir: str | Path) -> dict[str, dict]:
+    found = {}
+    for key, _ in CONTROLLERS:
+        path = Path(out_dir) / "controllers" / f"{key}_test.json"
+        if path.exists():
+            found[key] = json.loads(path.read_text())
+    return found
 
 
 def plot_curves(runs: list[dict], path: str | Path) -> None:
@@ -193,7 +220,7 @@ def write_report(runs_dir: str | Path, out_dir: str | Path) -> Path:
         raise FileNotFoundError(f"no training runs (*/config.yaml) under {runs_dir}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    md = ["# Results\n", f"From `python -m training report --runs {runs_dir} --out {out_dir}`.\n", tables_markdown(runs)]
+    md = ["# Results\n", f"From `python -m training report --runs {runs_dir} --out {out_dir}`.\n", tables_markdown(runs, load_controllers(out))]
     md.append("### Runs\n\n| run | variant | held-out success (last eval) | steps | wall (min) |\n|---|---|---|---|---|")
     for r in runs:
         c = r.get("curve") or []

@@ -83,6 +83,15 @@ class TrainConfig:
     init_model: str | None = None
     """Start from this model's networks (e.g. fine-tune the paper policy with the
     deployment randomization on); the replay buffer starts empty."""
+    warmup: str = "random"
+    """Who acts for the first ``sac.learning_starts`` transitions, before any
+    gradient step: "random" (SB3's uniform actions) or "policy" (the model's
+    own stochastic policy -- with ``init_model``, the buffer is filled with the
+    loaded policy's behaviour in the new world before its critic is trained)."""
+
+    def __post_init__(self) -> None:
+        if self.warmup not in ("random", "policy"):
+            raise ValueError(f"warmup: expected 'random' or 'policy', got {self.warmup!r}")
 
     @property
     def variant(self) -> str:
@@ -233,6 +242,8 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     train_maps = MapSet.from_dir(world_cfg.maps_dir, world_cfg.task, limit=world_cfg.max_maps, progress=True)
     env = VecMonitor(make_vec_env(cfg.n_envs, world_cfg, seed=cfg.seed, maps=train_maps, emit_cost=cfg.algo == "saclag"))
     algo = SACLag if cfg.algo == "saclag" else SAC
+    if cfg.warmup == "policy":
+        algo = policy_warmup(algo)
     extra = dataclasses.asdict(cfg.saclag) if cfg.algo == "saclag" else {}
     eval_maps = MapSet.from_dir(cfg.eval_maps_dir, world_cfg.task, progress=True)
     eval_world = BoatWorld(min(100, cfg.eval_episodes), world_cfg, seed=0, maps=eval_maps)
@@ -264,6 +275,18 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
         res = finalize(run_dir, maps_dir=cfg.test_maps_dir, episodes=cfg.test_episodes, seed=0)
         print(f"unseen maps: success {res['success_rate']:.3f}, depth breaks {res['depth_break_rate']:.3f} -> {run_dir / 'eval_test.json'}")
     return run_dir
+
+
+def policy_warmup(algo):
+    """``algo`` whose warm-up transitions come from its own policy, not uniform
+    actions (SB3 samples uniformly while num_timesteps < learning_starts)."""
+
+    class PolicyWarmup(algo):
+        def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+            return super()._sample_action(0, action_noise, n_envs)
+
+    PolicyWarmup.__name__ = f"{algo.__name__}PolicyWarmup"
+    return PolicyWarmup
 
 
 def _sac_kwargs(s: SACSettings) -> dict:
