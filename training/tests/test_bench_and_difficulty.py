@@ -25,3 +25,6 @@ def test_depth_blind_controller_fails_where_the_line_is_unsafe(lake_maps):
         assert r["goal_seeking_success_rate_when_line_unsafe"] < 0.2
     if r["goal_seeking_success_rate_when_line_safe"] is not None:
         assert r["goal_seeking_success_rate_when_line_safe"] > 0.6
+    # The map-knowing controller goes around what the depth-blind one hits.
+    assert r["oracle_success_rate"] > max(0.9, r["goal_seeking_success_rate"])
+    assert r["oracle_depth_break_rate"] < 0.05 and 0 < r["oracle_mean_length_steps"] <= r["max_steps"]
