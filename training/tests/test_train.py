@@ -166,3 +166,54 @@ def test_policy_warmup_fills_the_buffer_with_the_policy_not_uniform_actions(lake
     assert a_plain.min() < 0 and a_plain.std() > 0.3  # SB3's uniform warm-up
     with pytest.raises(ValueError, match="warmup"):
         TrainConfig(warmup="greedy")
+
+
+def test_transplant_starts_gp_ring_as_the_gp_network_it_came_from(lake_dir):
+    import numpy as np
+    import torch
+    from stable_baselines3 import SAC
+
+    from companion.observation import ObservationConfig
+    from training.config import WorldConfig
+    from training.envs import make_vec_env
+    from training.train import input_index, transplant
+
+    src_obs, dst_obs = ObservationConfig(variant="gp"), ObservationConfig(variant="gp_ring")
+    idx = input_index(src_obs, dst_obs)
+    assert idx.shape == (dst_obs.size,) and (idx >= 0).sum() == src_obs.size
+    assert idx[dst_obs.frame_size] == src_obs.frame_size  # frame 1's "range" is frame 1's
+    envs = {v: make_vec_env(2, WorldConfig.from_any({"variant": v, "maps_dir": str(lake_dir)}), seed=0) for v in ("gp", "gp_ring")}
+    kw = dict(policy_kwargs={"net_arch": [16, 16]}, device="cpu", buffer_size=100)
+    src, dst = SAC("MlpPolicy", envs["gp"], seed=1, **kw), SAC("MlpPolicy", envs["gp_ring"], seed=2, **kw)
+    with torch.no_grad():
+        src.log_ent_coef.fill_(-3.0)
+    transplant(src, dst, idx)
+    rng = np.random.default_rng(0)
+    obs_ring = rng.normal(size=(64, dst_obs.size)).astype(np.float32)
+    obs_gp = obs_ring[:, np.flatnonzero(idx >= 0)][:, np.argsort(idx[idx >= 0])]
+    act = rng.uniform(-1, 1, (64, 2)).astype(np.float32)
+    np.testing.assert_allclose(dst.predict(obs_ring, deterministic=True)[0], src.predict(obs_gp, deterministic=True)[0], atol=1e-6)
+    with torch.no_grad():
+        q_dst = dst.critic(torch.as_tensor(obs_ring), torch.as_tensor(act))
+        q_src = src.critic(torch.as_tensor(obs_gp), torch.as_tensor(act))
+        for a, b in zip(q_dst, q_src):
+            np.testing.assert_allclose(a.numpy(), b.numpy(), atol=1e-5)
+    assert dst.log_ent_coef.item() == -3.0
+    with pytest.raises(ValueError, match="frames"):
+        input_index(ObservationConfig(variant="gp", n_frames=2), dst_obs)
+
+
+def test_train_from_a_model_of_another_variant(tmp_path, lake_dir):
+    path = write_config(tmp_path, lake_dir, total=200)
+    assert cli(["train", "--config", str(path)]) == 0
+    (gp_run,) = (tmp_path / "runs").iterdir()
+    raw = yaml.safe_load(path.read_text())
+    raw.update({"name": "ring", "warmup": "policy", "test_episodes": 0})
+    raw["world"]["variant"] = "gp_ring"
+    ring_cfg = tmp_path / "ring.yaml"
+    ring_cfg.write_text(yaml.safe_dump(raw))
+    assert cli(["train", "--config", str(ring_cfg), "--init-model", str(gp_run / "final_model.zip")]) == 0
+    ring_run = next(p for p in (tmp_path / "runs").iterdir() if p.name.startswith("gp_ring__ring__"))
+    assert (ring_run / "final_model.zip").exists()
+    (gp_run / "world_config.yaml").unlink()
+    assert cli(["train", "--config", str(ring_cfg), "--init-model", str(gp_run / "final_model.zip")]) != 0  # which observation? refused

@@ -257,7 +257,15 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     elif cfg.init_model:
         if not Path(cfg.init_model).is_file():
             raise FileNotFoundError(f"init_model: {cfg.init_model} not found")
-        model = algo.load(cfg.init_model, env=env, device="cpu", seed=cfg.seed, **_sac_kwargs(cfg.sac))  # the networks stay the file's
+        src_obs = _saved_observation_config(Path(cfg.init_model))
+        if src_obs.size == env.observation_space.shape[0]:
+            model = algo.load(cfg.init_model, env=env, device="cpu", seed=cfg.seed, **_sac_kwargs(cfg.sac))  # the networks stay the file's
+        else:  # another observation: a network of the file's shape, the shared features' weights copied
+            src = algo.load(cfg.init_model, device="cpu")
+            arch = src.policy.net_arch
+            policy_kwargs = {"net_arch": arch if isinstance(arch, list) else dict(arch)}
+            model = algo("MlpPolicy", env, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu", verbose=0, **_sac_kwargs(cfg.sac), **extra)
+            transplant(src, model, input_index(src_obs, _world_observation_config(world_cfg)))
         model.num_timesteps = 0
     else:
         policy_kwargs = {"net_arch": list(cfg.sac.net_arch)}
@@ -275,6 +283,66 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
         res = finalize(run_dir, maps_dir=cfg.test_maps_dir, episodes=cfg.test_episodes, seed=0)
         print(f"unseen maps: success {res['success_rate']:.3f}, depth breaks {res['depth_break_rate']:.3f} -> {run_dir / 'eval_test.json'}")
     return run_dir
+
+
+def _world_observation_config(world_cfg: WorldConfig):
+    from companion.observation import ObservationConfig
+
+    return ObservationConfig(variant=world_cfg.variant, n_frames=world_cfg.n_frames, probe_distance_m=world_cfg.probe_distance_m)
+
+
+def _saved_observation_config(model_path: Path):
+    """The observation a saved model was trained on, from the world_config.yaml
+    of its run directory (beside it, or above its checkpoints/ folder)."""
+    for d in (model_path.parent, model_path.parent.parent):
+        wc = d / "world_config.yaml"
+        if wc.exists():
+            return _world_observation_config(WorldConfig.from_any(wc))
+    raise FileNotFoundError(f"init_model: no world_config.yaml beside {model_path} or in its run directory")
+
+
+def input_index(src_obs, dst_obs) -> "np.ndarray":
+    """For each input of ``dst_obs``'s observation, the index of the same
+    feature of the same frame in ``src_obs``'s, or -1 where it has none."""
+    import numpy as np
+
+    if src_obs.n_frames != dst_obs.n_frames:
+        raise ValueError(f"init_model: {src_obs.n_frames} frames in the model, {dst_obs.n_frames} in this config")
+    pos = {name: i for i, name in enumerate(src_obs.feature_names)}
+    per_frame = [pos.get(name, -1) for name in dst_obs.feature_names]
+    if all(i < 0 for i in per_frame):
+        raise ValueError(f"init_model: variant {src_obs.variant!r} shares no feature with {dst_obs.variant!r}")
+    idx = [(f * src_obs.frame_size + i) if i >= 0 else -1 for f in range(dst_obs.n_frames) for i in per_frame]
+    return np.asarray(idx, dtype=np.int64)
+
+
+def transplant(src, dst, index) -> None:
+    """Copy ``src``'s SAC networks into ``dst``, whose observation differs: the
+    first layers' weights of inputs both have are copied, new inputs start at
+    weight 0, so ``dst`` first acts and values exactly as ``src`` and learns
+    to use the new inputs from there. The entropy coefficient is copied too."""
+    import numpy as np
+    import torch
+
+    n_src = src.observation_space.shape[0]
+    have = np.flatnonzero(index >= 0)
+    sd_src, sd_dst = src.policy.state_dict(), dst.policy.state_dict()
+    with torch.no_grad():
+        for k, v in sd_src.items():
+            t = sd_dst[k]
+            if t.shape == v.shape:
+                t.copy_(v)
+                continue
+            if t.ndim != 2 or t.shape[0] != v.shape[0] or v.shape[1] < n_src:
+                raise ValueError(f"init_model: cannot transplant {k}: {tuple(v.shape)} -> {tuple(t.shape)}")
+            tail = v.shape[1] - n_src  # the critics' action inputs follow the observation
+            t.zero_()
+            t[:, torch.as_tensor(have)] = v[:, torch.as_tensor(index[have])]
+            if tail:
+                t[:, -tail:] = v[:, -tail:]
+        dst.policy.load_state_dict(sd_dst)
+        if getattr(src, "log_ent_coef", None) is not None and getattr(dst, "log_ent_coef", None) is not None:
+            dst.log_ent_coef.copy_(src.log_ent_coef)
 
 
 def policy_warmup(algo):
