@@ -1,4 +1,4 @@
-variant: gp
+variant: gp_ring
 maps_dir: data/maps/train
 max_maps: null
 dt_s: 0.2
@@ -45,6 +45,11 @@ randomization:
   sbes_dropout: 0.0
   sbes_age_max_s: 0.0
   thruster_asymmetry: 0.0
+  gnss_heading: false
+  compass: false
+  compass_noise_deg: 0.0
+  compass_bias_deg: 0.0
+  compass_age_max_s: 0.0
 boat:
   mass_kg: 15.0
   added_mass_surge_kg: 1.5
@@ -67,4 +72,5 @@ mixer:
   pwm_min_us: 1100.0
   pwm_max_us: 1900.0
   pwm_deadband_us: 25.0
+gradient_model: models/gradient_lstm.npz
 fast_belief: true
