@@ -142,3 +142,35 @@ def test_local_frame_round_trip_and_scale():
     assert lat == pytest.approx(46.001, abs=1e-12) and lon == pytest.approx(11.001, abs=1e-12)
     with pytest.raises(ValueError):
         LocalFrame(95.0, 0.0)
+
+
+def _build_after(barrier, directory, out):
+    from training.mapset import MapSet
+
+    barrier.wait()
+    try:
+        MapSet.from_dir(directory)
+        out.put("ok")
+    except Exception as e:  # noqa: BLE001 -- reported to the parent
+        out.put(repr(e))
+
+
+def test_parallel_runs_fill_one_geodesic_cache_without_tripping_each_other(tmp_path, lake_dir):
+    import multiprocessing as mp
+    import shutil
+
+    from training.mapset import MapSet
+
+    d = tmp_path / "maps"
+    shutil.copytree(lake_dir, d, ignore=shutil.ignore_patterns(".cache"))
+    ctx = mp.get_context("fork")
+    barrier, out = ctx.Barrier(4), ctx.Queue()
+    procs = [ctx.Process(target=_build_after, args=(barrier, d, out)) for _ in range(4)]
+    for p in procs:
+        p.start()
+    results = [out.get(timeout=120) for _ in procs]
+    for p in procs:
+        p.join()
+    assert results == ["ok"] * 4
+    assert len(list((d / ".cache").glob("geodesic_*.npz"))) == 1 and not list((d / ".cache").glob(".tmp_*"))
+    MapSet.from_dir(d)  # and the cache reads back

@@ -130,8 +130,13 @@ def test_report_has_a_table_for_gp_ring_and_the_controllers(tmp_path):
     d.mkdir(parents=True)
     (d / "config.yaml").write_text(yaml.safe_dump({"name": "paper", "seed": 0, "world": {"variant": "gp_ring"}}))
     (d / "eval_test.json").write_text(json.dumps({"success_rate": 0.81, **metrics}))
+    d2 = tmp_path / "runs" / "gp_ring__ring-from-gp__0__20260102-100000"
+    d2.mkdir(parents=True)
+    (d2 / "config.yaml").write_text(yaml.safe_dump({"name": "ring-from-gp", "seed": 0, "init_model": "gp/best_model.zip", "world": {"variant": "gp_ring"}}))
+    (d2 / "eval_test.json").write_text(json.dumps({"success_rate": 0.7, **metrics}))
     plain = tables_markdown(load_runs(tmp_path / "runs"))
-    assert "| gp + belief rings (`gp_ring`) | 1 | 81.00 (1 seed)" in plain
+    assert "| gp + belief rings (`gp_ring`) | 1 | 81.00 (1 seed)" in plain  # not averaged with the run trained on from gp
+    assert "| gp + belief rings, trained on from the gp network (`gp_ring_from_gp`) | 1 | 70.00 (1 seed)" in plain
     assert "goal-seeking" not in plain
     (tmp_path / "out" / "controllers").mkdir(parents=True)
     (tmp_path / "out" / "controllers" / "band_follower_test.json").write_text(json.dumps({"success_rate": 0.333, **metrics}))

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
+import uuid
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -79,9 +81,14 @@ class MapSet:
             cached = self._compute(progress)
             if cache_dir is not None:
                 Path(cache_dir).mkdir(parents=True, exist_ok=True)
-                tmp = Path(cache_dir) / f".tmp_{key}.npz"
-                np.savez(tmp, **cached)
-                tmp.replace(Path(cache_dir) / f"geodesic_{key}.npz")
+                # A name of this process's own: parallel runs (a sweep) may fill one cache at once;
+                # each renames a complete file into place, the last one wins, all are equal.
+                tmp = Path(cache_dir) / f".tmp_{key}_{os.getpid()}_{uuid.uuid4().hex[:8]}.npz"
+                try:
+                    np.savez(tmp, **cached)
+                    tmp.replace(Path(cache_dir) / f"geodesic_{key}.npz")
+                finally:
+                    tmp.unlink(missing_ok=True)
         self.goals_xy = cached["goals_xy"]  # (M, K, 2)
         self.geodesic = cached["geodesic"]  # (M, K, Hg, Wg) float32 metres
         self.start_cells = cached["start_cells"]  # (S,) flat coarse cell ids

@@ -27,7 +27,11 @@ ABLATION_ROWS = [
     ("gp_extrap_variance", "GP + extrapolation + variance"),
     ("gp", "GP + extrapolation + proxy (ours)"),
 ]
-EXTRA_ROWS = [("gp_ring", "gp + belief rings (`gp_ring`)"), ("gp", "Ours (gp), for reference")]
+EXTRA_ROWS = [
+    ("gp_ring", "gp + belief rings (`gp_ring`)"),
+    ("gp_ring-ring-from-gp", "gp + belief rings, trained on from the gp network (`gp_ring_from_gp`)"),
+    ("gp", "Ours (gp), for reference"),
+]
 CONTROLLERS = [("goal_seeking", "goal-seeking controller (ignores depth)"), ("band_follower", "band follower on the GP belief")]
 """Non-learning controllers: ``<out>/controllers/<name>_test.json``, written by
 ``evaluate --policy baseline:<name> --maps data/maps/test --episodes 1000 --json ...``."""
@@ -112,6 +116,9 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
         if (cfg.get("world") or {}).get("randomization") not in (None, "none", "off"):
             # Not a row of the paper's tables (they are without randomization); one key per experiment.
             row["key"] += "-" + (row["name"] if str(row["name"]).startswith("deployment") else "deployment")
+        elif cfg.get("init_model"):
+            # Trained on from another run's network: its own experiment, not a seed of the variant's row.
+            row["key"] += "-" + str(row["name"])
         curve = run / "eval.csv"
         if curve.exists():
             with open(curve) as f:
@@ -160,7 +167,7 @@ def tables_markdown(runs: list[dict], controllers: dict[str, dict] | None = None
         if by:
             ep = sorted({t["episodes"] for ts in by.values() for t in ts})
             out.append(f"\nEpisodes per seed: {', '.join(map(str, ep))}; mean ± sample std over seeds.\n")
-    if "gp_ring" in by or controllers:
+    if any(key in by for key, _ in EXTRA_ROWS[:-1]) or controllers:
         out.append("### Beyond the paper's tables (the same unseen maps)\n")
         out.append("| Method | seeds | " + " | ".join(m[1] for m in METRICS) + " |")
         out.append("|---|---|" + "---|" * len(METRICS))
