@@ -82,7 +82,8 @@ class TrainConfig:
     torch_threads: int = 2
     init_model: str | None = None
     """Start from this model's networks (e.g. fine-tune the paper policy with the
-    deployment randomization on); the replay buffer starts empty."""
+    deployment randomization on); the replay buffer starts empty (see ``warmup``).
+    A model of another observation variant is transplanted (``transplant``)."""
     warmup: str = "random"
     """Who acts for the first ``sac.learning_starts`` transitions, before any
     gradient step: "random" (SB3's uniform actions) or "policy" (the model's
@@ -257,11 +258,11 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     elif cfg.init_model:
         if not Path(cfg.init_model).is_file():
             raise FileNotFoundError(f"init_model: {cfg.init_model} not found")
-        src_obs = _saved_observation_config(Path(cfg.init_model))
-        if src_obs.size == env.observation_space.shape[0]:
+        src = algo.load(cfg.init_model, device="cpu")
+        if src.observation_space.shape == env.observation_space.shape:
             model = algo.load(cfg.init_model, env=env, device="cpu", seed=cfg.seed, **_sac_kwargs(cfg.sac))  # the networks stay the file's
         else:  # another observation: a network of the file's shape, the shared features' weights copied
-            src = algo.load(cfg.init_model, device="cpu")
+            src_obs = _saved_observation_config(Path(cfg.init_model))
             arch = src.policy.net_arch
             policy_kwargs = {"net_arch": arch if isinstance(arch, list) else dict(arch)}
             model = algo("MlpPolicy", env, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu", verbose=0, **_sac_kwargs(cfg.sac), **extra)
