@@ -33,3 +33,4 @@ test_episodes: 1000
 runs_dir: runs/train
 torch_threads: 2
 init_model: null
+warmup: random
