@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from companion.observation import wrap_angle
+
 from .baselines import goal_seeking
 from .mapset import MapSet
 from .rollout import run_episodes
@@ -30,7 +32,7 @@ def straight_line_unsafe(maps: MapSet, map_index: np.ndarray, start_xy: np.ndarr
 def goal_seeking_action(world: BoatWorld) -> np.ndarray:
     """``baselines.goal_seeking`` on the boats' true bearing to their targets."""
     rel = world.target_xy - world.state.xy()
-    bearing = (np.arctan2(rel[:, 1], rel[:, 0]) - world.state.psi + np.pi) % (2 * np.pi) - np.pi
+    bearing = wrap_angle(np.arctan2(rel[:, 1], rel[:, 0]) - world.state.psi)
     return goal_seeking(bearing)
 
 
@@ -56,7 +58,7 @@ def geodesic_oracle_action(world: BoatWorld, look_m: float = 2.0, directions: in
     rel = world.target_xy - xy
     near = np.hypot(*rel.T) < look_m  # the target itself is closer than the ring
     heading = np.where(near, np.arctan2(rel[:, 1], rel[:, 0]), ang[rows, best])
-    bearing = (heading - world.state.psi + np.pi) % (2 * np.pi) - np.pi
+    bearing = wrap_angle(heading - world.state.psi)
     return goal_seeking(bearing)
 
 
