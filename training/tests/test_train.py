@@ -99,7 +99,7 @@ def test_sweep_runs_the_grid_as_local_processes_and_reports(tmp_path, lake_dir):
     runs = sorted(p.name.split("__")[0] for p in (tmp_path / "runs").iterdir())
     assert runs == ["gp", "no_gp"]
     md = (tmp_path / "results" / "tables.md").read_text()
-    assert "| Ours (gp) | 1 |" in md and "| w/o GP | 1 |" in md
+    assert "| Ours (gp), 2×32 networks | 1 |" in md and "| w/o GP, 2×32 networks | 1 |" in md  # the tiny test networks
     assert cli(["sweep", "--configs", "nonsense", "--seeds", "0", "--dry-run"]) == 2  # "neither a YAML file nor one of ..."
 
 
@@ -118,6 +118,29 @@ def test_report_counts_runs_of_one_seed_once_the_newest(tmp_path):
     assert sorted(Path(r["dir"]).name for r in kept) == ["gp__paper__0__20260102-100000", "gp__paper__1__20260101-120000"]
     row = next(line for line in tables_markdown(runs).splitlines() if line.startswith("| Ours (gp)"))
     assert "| 2 |" in row and "65.00 ± 7.07" in row  # (70 + 60) / 2, not the stale 50
+
+
+def test_report_keeps_other_network_sizes_in_their_own_rows(tmp_path):
+    import yaml
+
+    from training.report import load_runs, tables_markdown
+
+    metrics = {"efficiency_score": 0.1, "depth_break_rate": 0.1, "velocity_smoothness": 0.1, "heading_smoothness": 0.1, "episodes": 10}
+    for name, algo, arch, sr in (("gp__paper__0__20260101-100000", "sac", None, 0.6), ("gp__net128__0__20260102-100000", "sac", [128, 128], 0.8), ("saclag-gp__net128__0__20260102-100000", "saclag", [128, 128], 0.4)):
+        d = tmp_path / name
+        d.mkdir()
+        cfg = {"name": name.split("__")[1], "seed": 0, "algo": algo, "world": {"variant": "gp"}}
+        if arch:
+            cfg["sac"] = {"net_arch": arch}
+        (d / "config.yaml").write_text(yaml.safe_dump(cfg))
+        (d / "eval_test.json").write_text(json.dumps({"success_rate": sr, **metrics}))
+    runs = load_runs(tmp_path)
+    assert sorted(r["key"] for r in runs) == ["gp", "gp-net128", "saclag-net128"]
+    lines = tables_markdown(runs).splitlines()
+    assert "| Ours (gp) | 1 | 60.00 (1 seed)" in "\n".join(lines)  # the 2x128 seed 0 does not replace the 2x256 one
+    assert any(line.startswith("| Ours (gp), 2×128 networks | 1 | 80.00 (1 seed)") for line in lines)
+    assert any(line.startswith("| Safe-RL (SAC-Lag), 2×128 networks | 1 | 40.00 (1 seed)") for line in lines)
+    assert not any(line.startswith("| Safe-RL (SAC-Lag) |") for line in lines)  # the empty 2x256 row gives way
 
 
 def test_report_has_a_table_for_gp_ring_and_the_controllers(tmp_path):

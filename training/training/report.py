@@ -35,6 +35,8 @@ EXTRA_ROWS = [
 CONTROLLERS = [("goal_seeking", "goal-seeking controller (ignores depth)"), ("band_follower", "band follower on the GP belief")]
 """Non-learning controllers: ``<out>/controllers/<name>_test.json``, written by
 ``evaluate --policy baseline:<name> --maps data/maps/test --episodes 1000 --json ...``."""
+DEFAULT_NET_ARCH = [256, 256]
+"""The paper's network (``sac.net_arch``); runs with another get their own rows."""
 METRICS = [("success_rate", "SR (%) ↑", 100.0), ("efficiency_score", "ES ↑", 1.0), ("depth_break_rate", "DB (%) ↓", 100.0), ("velocity_smoothness", "VS ↓", 1.0), ("heading_smoothness", "HS ↓", 1.0)]
 
 
@@ -119,6 +121,10 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
         elif cfg.get("init_model"):
             # Trained on from another run's network: its own experiment, not a seed of the variant's row.
             row["key"] += "-" + str(row["name"])
+        arch = [int(n) for n in ((cfg.get("sac") or {}).get("net_arch") or DEFAULT_NET_ARCH)]
+        if arch != DEFAULT_NET_ARCH:
+            # Another network size is another experiment: never averaged with the 2x256 seeds.
+            row["key"] += net_suffix(arch)
         curve = run / "eval.csv"
         if curve.exists():
             with open(curve) as f:
@@ -128,6 +134,26 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
             row["test"] = json.loads(test.read_text())
         runs.append(row)
     return runs
+
+
+def net_suffix(arch: list[int]) -> str:
+    """``[128, 128]`` -> ``-net128``, ``[256, 128]`` -> ``-net256x128``."""
+    return "-net" + (str(arch[0]) if len(set(arch)) == 1 else "x".join(map(str, arch)))
+
+
+def _with_net_rows(rows: list[tuple[str, str]], keys) -> list[tuple[str, str]]:
+    """Each table row, followed by one row per other network size found for it;
+    an empty 2x256 row is dropped when another size fills it."""
+    out = []
+    for key, label in rows:
+        others = sorted(k for k in keys if k.startswith(key + "-net") and k[len(key) + 4 :].replace("x", "").isdigit())
+        if key in keys or not others:
+            out.append((key, label))
+        for k in others:
+            sizes = k[len(key) + 4 :].split("x")
+            arch = "×".join(sizes) if len(sizes) > 1 else f"2×{sizes[0]}"
+            out.append((k, f"{label}, {arch} networks"))
+    return out
 
 
 def one_per_seed(runs: list[dict]) -> list[dict]:
@@ -160,7 +186,7 @@ def tables_markdown(runs: list[dict], controllers: dict[str, dict] | None = None
         out.append(f"### {title}\n")
         out.append("| Method | seeds | " + " | ".join(m[1] for m in METRICS) + " |")
         out.append("|---|---|" + "---|" * len(METRICS))
-        for key, label in rows:
+        for key, label in _with_net_rows(rows, by):
             tests = by.get(key, [])
             cells = [_cell([t[m] for t in tests], scale) for m, _, scale in METRICS]
             out.append(f"| {label} | {len(tests)} | " + " | ".join(cells) + " |")
@@ -171,7 +197,7 @@ def tables_markdown(runs: list[dict], controllers: dict[str, dict] | None = None
         out.append("### Beyond the paper's tables (the same unseen maps)\n")
         out.append("| Method | seeds | " + " | ".join(m[1] for m in METRICS) + " |")
         out.append("|---|---|" + "---|" * len(METRICS))
-        for key, label in EXTRA_ROWS:
+        for key, label in _with_net_rows(EXTRA_ROWS, by):
             tests = by.get(key, [])
             if tests:
                 out.append(f"| {label} | {len(tests)} | " + " | ".join(_cell([t[m] for t in tests], scale) for m, _, scale in METRICS) + " |")
