@@ -89,6 +89,7 @@ def test_sweep_runs_the_grid_as_local_processes_and_reports(tmp_path, lake_dir):
     path = write_config(tmp_path, lake_dir, total=200)
     cfg = yaml.safe_load(path.read_text())
     cfg["eval_every_steps"] = 100
+    cfg["name"] = "paper"  # the tables' rows are the paper's settings; other names get rows of their own
     for variant in ("gp", "no_gp"):
         c = dict(cfg, world=dict(cfg["world"], variant=variant))
         (tmp_path / f"{variant}.yaml").write_text(yaml.safe_dump(c))
@@ -126,7 +127,12 @@ def test_report_keeps_other_network_sizes_in_their_own_rows(tmp_path):
     from training.report import load_runs, tables_markdown
 
     metrics = {"efficiency_score": 0.1, "depth_break_rate": 0.1, "velocity_smoothness": 0.1, "heading_smoothness": 0.1, "episodes": 10}
-    for name, algo, arch, sr in (("gp__paper__0__20260101-100000", "sac", None, 0.6), ("gp__net128__0__20260102-100000", "sac", [128, 128], 0.8), ("saclag-gp__net128__0__20260102-100000", "saclag", [128, 128], 0.4)):
+    for name, algo, arch, sr in (
+        ("gp__paper__0__20260101-100000", "sac", None, 0.6),
+        ("gp__net128__0__20260102-100000", "sac", [128, 128], 0.8),
+        ("saclag-gp__net128__0__20260102-100000", "saclag", [128, 128], 0.4),
+        ("gp__gamma995__0__20260103-100000", "sac", [128, 128], 0.9),
+    ):
         d = tmp_path / name
         d.mkdir()
         cfg = {"name": name.split("__")[1], "seed": 0, "algo": algo, "world": {"variant": "gp"}}
@@ -135,12 +141,13 @@ def test_report_keeps_other_network_sizes_in_their_own_rows(tmp_path):
         (d / "config.yaml").write_text(yaml.safe_dump(cfg))
         (d / "eval_test.json").write_text(json.dumps({"success_rate": sr, **metrics}))
     runs = load_runs(tmp_path)
-    assert sorted(r["key"] for r in runs) == ["gp", "gp-net128", "saclag-net128"]
+    assert sorted(r["key"] for r in runs) == ["gp", "gp-gamma995-net128", "gp-net128", "saclag-net128"]
     lines = tables_markdown(runs).splitlines()
     assert "| Ours (gp) | 1 | 60.00 (1 seed)" in "\n".join(lines)  # the 2x128 seed 0 does not replace the 2x256 one
     assert any(line.startswith("| Ours (gp), 2×128 networks | 1 | 80.00 (1 seed)") for line in lines)
     assert any(line.startswith("| Safe-RL (SAC-Lag), 2×128 networks | 1 | 40.00 (1 seed)") for line in lines)
     assert not any(line.startswith("| Safe-RL (SAC-Lag) |") for line in lines)  # the empty 2x256 row gives way
+    assert any(line.startswith("| gp, discount 0.995 instead of 0.99 (`gp_net128_gamma995`), 2×128 networks | 1 | 90.00 (1 seed)") for line in lines)
 
 
 def test_report_has_a_table_for_gp_ring_and_the_controllers(tmp_path):

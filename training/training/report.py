@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 from collections import defaultdict
 from pathlib import Path
 
@@ -30,6 +31,7 @@ ABLATION_ROWS = [
 EXTRA_ROWS = [
     ("gp_ring", "gp + belief rings (`gp_ring`)"),
     ("gp_ring-ring-from-gp", "gp + belief rings, trained on from the gp network (`gp_ring_from_gp`)"),
+    ("gp-gamma995", "gp, discount 0.995 instead of 0.99 (`gp_net128_gamma995`)"),
     ("gp", "Ours (gp), for reference"),
 ]
 CONTROLLERS = [("goal_seeking", "goal-seeking controller (ignores depth)"), ("band_follower", "band follower on the GP belief")]
@@ -121,6 +123,9 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
         elif cfg.get("init_model"):
             # Trained on from another run's network: its own experiment, not a seed of the variant's row.
             row["key"] += "-" + str(row["name"])
+        elif not _is_paper_name(str(row["name"])):
+            # Another setting of the same variant (a discount, a reward): its own experiment too.
+            row["key"] += "-" + str(row["name"])
         arch = [int(n) for n in ((cfg.get("sac") or {}).get("net_arch") or DEFAULT_NET_ARCH)]
         if arch != DEFAULT_NET_ARCH:
             # Another network size is another experiment: never averaged with the 2x256 seeds.
@@ -134,6 +139,12 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
             row["test"] = json.loads(test.read_text())
         runs.append(row)
     return runs
+
+
+def _is_paper_name(name: str) -> bool:
+    """``paper`` (the paper's settings) or ``net128`` and the like (the paper's
+    settings at another network size, which ``net_suffix`` keys apart)."""
+    return name == "paper" or re.fullmatch(r"net\d+(x\d+)*", name) is not None
 
 
 def net_suffix(arch: list[int]) -> str:
@@ -193,7 +204,7 @@ def tables_markdown(runs: list[dict], controllers: dict[str, dict] | None = None
         if by:
             ep = sorted({t["episodes"] for ts in by.values() for t in ts})
             out.append(f"\nEpisodes per seed: {', '.join(map(str, ep))}; mean ± sample std over seeds.\n")
-    if any(key in by for key, _ in EXTRA_ROWS[:-1]) or controllers:
+    if any(key in by for key, _ in _with_net_rows(EXTRA_ROWS[:-1], by)) or controllers:
         out.append("### Beyond the paper's tables (the same unseen maps)\n")
         out.append("| Method | seeds | " + " | ".join(m[1] for m in METRICS) + " |")
         out.append("|---|---|" + "---|" * len(METRICS))
