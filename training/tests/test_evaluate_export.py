@@ -44,6 +44,27 @@ def test_rollout_smoothness_matches_a_step_by_step_count(strip_maps):
     assert ep["sum_dr"][0] == pytest.approx(dr) and dr > 0
 
 
+def test_rollout_records_where_each_episode_went(lake_maps):
+    from training.difficulty import goal_seeking_action
+    from training.rollout import by_outcome
+
+    cfg = {"variant": "no_gp", "max_steps": 60}
+    still = run_episodes(BoatWorld(4, cfg, seed=1, maps=lake_maps), lambda w: np.zeros((w.n, 2)), 4)
+    assert (still["outcome"] == TIMEOUT).all()
+    assert np.allclose(still["end_geodesic_m"], still["start_geodesic_m"]) and (still["start_geodesic_m"] > 5).all()
+    assert (still["receding_steps"] == 0).all()
+    backward = run_episodes(BoatWorld(4, cfg, seed=1, maps=lake_maps), lambda w: np.tile([[-1.0, 0.0]], (w.n, 1)), 4)
+    assert (backward["receding_steps"] > 0).any()  # reversing away from a target ahead
+    seek = run_episodes(BoatWorld(8, dict(cfg, max_steps=400), seed=2, maps=lake_maps), goal_seeking_action, 16)
+    won = seek["outcome"] == SUCCESS
+    assert won.any() and (seek["end_geodesic_m"][won] < 2.0).all() and (seek["end_geodesic_m"][won] < seek["start_geodesic_m"][won]).all()
+    table = by_outcome(seek)
+    assert sum(v["episodes"] for v in table.values()) == 16
+    assert table["success"]["mean_length"] == pytest.approx(seek["length"][won].mean())
+    assert 0.0 <= table["success"]["receding_step_fraction"] < 0.5
+    assert "by_outcome" in metrics(seek)
+
+
 @pytest.fixture(scope="module")
 def tiny_model(tmp_path_factory, lake_dir):
     from stable_baselines3 import SAC

@@ -73,7 +73,7 @@ def evaluate(policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, co
 def write_episodes_csv(path: Path, ep: dict, maps: list[str] | None = None) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["map_index", "start_x", "start_y", "target_x", "target_y", "outcome", "length"])
+        w.writerow(["map_index", "start_x", "start_y", "target_x", "target_y", "outcome", "length", "start_geodesic_m", "end_geodesic_m", "receding_steps"])
         for i in range(len(ep["outcome"])):
             w.writerow(
                 [
@@ -82,6 +82,9 @@ def write_episodes_csv(path: Path, ep: dict, maps: list[str] | None = None) -> N
                     *np.round(ep["target_xy"][i], 3),
                     OUTCOME_NAMES[int(ep["outcome"][i])],
                     int(ep["length"][i]),
+                    round(float(ep["start_geodesic_m"][i]), 3),
+                    round(float(ep["end_geodesic_m"][i]), 3),
+                    int(ep["receding_steps"][i]),
                 ]
             )
 

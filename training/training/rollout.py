@@ -22,24 +22,28 @@ def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False
 
     Every started episode is finished and recorded (no bias toward short
     ones). Returns per-episode arrays: outcome, length, map_index, start_xy,
-    target_xy, and the per-episode sums of |du|/dt and |dr|/dt."""
+    target_xy, the per-episode sums of |du|/dt and |dr|/dt, the geodesic
+    distance to the target (m) at the start and the end, and the number of
+    steps that took the boat farther from the target (geodesic distance up)."""
     from tqdm import tqdm
 
     n = world.n
     world.reset()
     dt = world.cfg.dt_s
-    rec = {k: [] for k in ("outcome", "length", "map_index", "start_xy", "target_xy", "sum_du", "sum_dr")}
-    cur = {"map_index": world.map_index.copy(), "start_xy": world.start_xy.copy(), "target_xy": world.target_xy.copy()}
+    rec = {k: [] for k in ("outcome", "length", "map_index", "start_xy", "target_xy", "sum_du", "sum_dr", "start_geodesic_m", "end_geodesic_m", "receding_steps")}
+    cur = {"map_index": world.map_index.copy(), "start_xy": world.start_xy.copy(), "target_xy": world.target_xy.copy(), "start_geodesic_m": world.geodesic.copy()}
     sum_du = np.zeros(n)
     sum_dr = np.zeros(n)
+    receding = np.zeros(n, dtype=np.int64)
     started = min(n, episodes)
     active = np.arange(n) < episodes
     bar = tqdm(total=episodes, desc="episodes", disable=not progress, unit="ep")
     finished = 0
     while finished < episodes:
-        u0, r0 = world.state.u.copy(), world.state.r.copy()
+        u0, r0, g0 = world.state.u.copy(), world.state.r.copy(), world.geodesic.copy()
         r = world.step(policy(world), auto_reset=True)
         done = r.terminated | r.truncated
+        receding += world.last_geodesic > g0 + 1e-9
         # The state of a boat that just reset is its new episode's: take the
         # last step's change from the terminal velocities kept in the world.
         u1 = np.where(done, world.last_u, world.state.u)
@@ -51,6 +55,8 @@ def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False
             rec["length"].append(int(r.episode_length[i]))
             rec["sum_du"].append(sum_du[i])
             rec["sum_dr"].append(sum_dr[i])
+            rec["end_geodesic_m"].append(world.last_geodesic[i])
+            rec["receding_steps"].append(int(receding[i]))
             for key in cur:
                 rec[key].append(cur[key][i].copy())
             finished += 1
@@ -61,7 +67,8 @@ def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False
                 active[i] = False
         sum_du[done] = 0.0
         sum_dr[done] = 0.0
-        for key, arr in (("map_index", world.map_index), ("start_xy", world.start_xy), ("target_xy", world.target_xy)):
+        receding[done] = 0
+        for key, arr in (("map_index", world.map_index), ("start_xy", world.start_xy), ("target_xy", world.target_xy), ("start_geodesic_m", world.geodesic)):
             cur[key][done] = arr[done]
     bar.close()
     return {k: np.asarray(v) for k, v in rec.items()}
@@ -80,4 +87,24 @@ def metrics(ep: dict) -> dict:
         "mean_episode_length": mean_len,
         "velocity_smoothness": float(ep["sum_du"].sum() / steps),
         "heading_smoothness": float(ep["sum_dr"].sum() / steps),
+        **({"by_outcome": by_outcome(ep)} if "receding_steps" in ep else {}),
     }
+
+
+def by_outcome(ep: dict) -> dict:
+    """Where the episodes of each ending went: how many, how long, how far the
+    target was (geodesic, m) at the start and at the end, and the fraction of
+    steps that took the boat farther from it (wandering)."""
+    from .world import OUTCOME_NAMES
+
+    out = {}
+    for code in np.unique(ep["outcome"]):
+        m = ep["outcome"] == code
+        out[OUTCOME_NAMES[int(code)]] = {
+            "episodes": int(m.sum()),
+            "mean_length": float(ep["length"][m].mean()),
+            "mean_start_geodesic_m": float(ep["start_geodesic_m"][m].mean()),
+            "mean_end_geodesic_m": float(ep["end_geodesic_m"][m].mean()),
+            "receding_step_fraction": float(ep["receding_steps"][m].sum() / max(int(ep["length"][m].sum()), 1)),
+        }
+    return out

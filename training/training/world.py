@@ -125,6 +125,7 @@ class BoatWorld:
         self.rngs = [np.random.default_rng(None if seed is None else seed + i) for i in range(n)]
         self.episodes = np.zeros(n, dtype=np.int64)
         self.last_u = np.zeros(n)  # velocities at the end of the last step, before any reset
+        self.last_geodesic = np.zeros(n)  # geodesic distance to the target at the end of the last step, before any reset
         self.last_r = np.zeros(n)
         # What the boat knows without a compass (randomization.gnss_heading), as companion.pilot computes it.
         self.gnss_heading = np.zeros(n)
@@ -345,6 +346,7 @@ class BoatWorld:
 
         self.prev_action = action
         self.last_u, self.last_r = s.u.copy(), s.r.copy()  # survive the auto-reset below
+        self.last_geodesic = geo.copy()
         if rz.compass:  # the heading read up to compass_age_max_s before the sample
             back_c = np.clip(np.rint(self.noise_compass_age[rows, t] / dts).astype(np.int64), 0, cfg.substeps)
             psi_read = np.stack(headings, axis=1)[rows, cfg.substeps - back_c]
