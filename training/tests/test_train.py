@@ -104,6 +104,20 @@ def test_sweep_runs_the_grid_as_local_processes_and_reports(tmp_path, lake_dir):
     assert cli(["sweep", "--configs", "nonsense", "--seeds", "0", "--dry-run"]) == 2  # "neither a YAML file nor one of ..."
 
 
+def test_sweep_runs_on_a_ray_instance(tmp_path, lake_dir):
+    pytest.importorskip("ray")  # a dev dependency; users without Ray keep the local path
+    path = write_config(tmp_path, lake_dir, total=200)
+    cfg = yaml.safe_load(path.read_text())
+    cfg.update(eval_every_steps=100, name="paper")
+    (tmp_path / "gp.yaml").write_text(yaml.safe_dump(cfg))
+    rc = cli(["sweep", "--configs", str(tmp_path / "gp.yaml"), "--seeds", "0", "--ray", "local", "--cpus-per-job", "1", "--logs", str(tmp_path / "logs"), "--runs", str(tmp_path / "runs"), "--report", str(tmp_path / "results")])
+    assert rc == 0
+    (run,) = (tmp_path / "runs").iterdir()
+    assert run.name.startswith("gp__paper__0__") and (run / "eval_test.json").exists()
+    assert "unseen maps: success" in (tmp_path / "logs" / "gp__seed0.log").read_text()  # the worker's output came back
+    assert "| Ours (gp), 2×32 networks | 1 |" in (tmp_path / "results" / "tables.md").read_text()
+
+
 def test_report_counts_runs_of_one_seed_once_the_newest(tmp_path):
     import yaml
 

@@ -154,7 +154,7 @@ def cmd_sweep(a) -> int:
         for j in jobs:
             print(" ".join(j.argv()))
         return 0
-    results = run_ray(jobs, a.ray, a.cpus_per_job) if a.ray else run_local(jobs, a.parallel, Path(a.logs))
+    results = run_ray(jobs, a.ray, a.cpus_per_job, Path(a.logs)) if a.ray else run_local(jobs, a.parallel, Path(a.logs))
     failed = [j.name for j, rc, _ in results if rc != 0]
     if a.report:
         print(f"wrote {write_report(a.runs, a.report)}")

@@ -70,7 +70,12 @@ def run_local(jobs: list[Job], parallel: int, log_dir: Path, progress=print) -> 
     return results
 
 
-def run_ray(jobs: list[Job], address: str, cpus_per_job: int, progress=print) -> list[tuple[Job, int, float]]:
+def run_ray(jobs: list[Job], address: str, cpus_per_job: int, log_dir: Path | None = None, progress=print) -> list[tuple[Job, int, float]]:
+    """Each job as one Ray task of ``cpus_per_job`` CPUs. The workers run the
+    same command line as the local path (this Python, these config paths), so
+    they need this checkout and environment at the same paths (a shared
+    filesystem or identical images); each job's output comes back to
+    ``log_dir/<job>.log`` on this machine."""
     try:
         import ray
     except ImportError:
@@ -80,16 +85,22 @@ def run_ray(jobs: list[Job], address: str, cpus_per_job: int, progress=print) ->
     @ray.remote(num_cpus=cpus_per_job)
     def run(argv: list[str]) -> tuple[int, float, str]:
         t0 = time.time()
-        p = subprocess.run(argv, capture_output=True, text=True)
-        return p.returncode, time.time() - t0, p.stdout[-4000:] + p.stderr[-4000:]
+        p = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        return p.returncode, time.time() - t0, p.stdout
 
-    futures = {run.remote(j.argv()): j for j in jobs}
-    results = []
-    while futures:
-        done, _ = ray.wait(list(futures), num_returns=1)
-        job = futures.pop(done[0])
-        rc, secs, tail = ray.get(done[0])
-        status = "ok" if rc == 0 else f"FAILED (exit {rc}):\n{tail}"
-        progress(f"{job.name}: {status} in {secs / 60:.1f} min")
-        results.append((job, rc, secs))
+    try:
+        futures = {run.remote(j.argv()): j for j in jobs}
+        results = []
+        while futures:
+            done, _ = ray.wait(list(futures), num_returns=1)
+            job = futures.pop(done[0])
+            rc, secs, output = ray.get(done[0])
+            if log_dir is not None:
+                log_dir.mkdir(parents=True, exist_ok=True)
+                (log_dir / f"{job.name}.log").write_text(output)
+            status = "ok" if rc == 0 else f"FAILED (exit {rc}):\n{output[-4000:]}"
+            progress(f"{job.name}: {status} in {secs / 60:.1f} min")
+            results.append((job, rc, secs))
+    finally:
+        ray.shutdown()  # disconnects from a cluster; stops an instance this call started
     return results
