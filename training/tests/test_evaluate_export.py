@@ -65,6 +65,22 @@ def test_rollout_records_where_each_episode_went(lake_maps):
     assert "by_outcome" in metrics(seek)
 
 
+def test_outcomes_by_detour_on_hand_made_episodes():
+    from training.rollout import by_detour
+
+    ep = {
+        "outcome": np.array([SUCCESS, SUCCESS, TIMEOUT, DEPTH_BREAK, SUCCESS]),
+        "start_xy": np.zeros((5, 2)),
+        "target_xy": np.tile([[20.0, 0.0]], (5, 1)),
+        "start_geodesic_m": np.array([20.0, 21.0, 25.0, 40.0, 24.0]),  # ratios 1.0, 1.05, 1.25, 2.0, 1.2
+    }
+    rows = by_detour(ep)
+    assert [r["episodes"] for r in rows] == [2, 2, 0, 1]
+    assert rows[0]["success_rate"] == 1.0 and rows[1]["success_rate"] == 0.5 and rows[1]["timeout_rate"] == 0.5
+    assert rows[3]["depth_break_rate"] == 1.0 and rows[3]["detour_to"] is None  # open-ended, and plain JSON
+    assert rows[2]["success_rate"] is None
+
+
 @pytest.fixture(scope="module")
 def tiny_model(tmp_path_factory, lake_dir):
     from stable_baselines3 import SAC

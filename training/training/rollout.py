@@ -12,9 +12,11 @@ Metrics (paper Sec. IV; Karwowski & Szynkiewicz 2023 for smoothness):
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .world import DEPTH_BREAK, SUCCESS, BoatWorld
+from .world import DEPTH_BREAK, SUCCESS, TIMEOUT, BoatWorld
 
 
 def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False) -> dict:
@@ -87,8 +89,27 @@ def metrics(ep: dict) -> dict:
         "mean_episode_length": mean_len,
         "velocity_smoothness": float(ep["sum_du"].sum() / steps),
         "heading_smoothness": float(ep["sum_dr"].sum() / steps),
-        **({"by_outcome": by_outcome(ep)} if "receding_steps" in ep else {}),
+        **({"by_outcome": by_outcome(ep), "by_detour": by_detour(ep)} if "receding_steps" in ep else {}),
     }
+
+
+DETOUR_BINS = (1.0, 1.1, 1.3, 1.6, math.inf)
+"""Edges of the ``by_detour`` bins: geodesic over straight-line start-target distance."""
+
+
+def by_detour(ep: dict) -> list[dict]:
+    """Outcome rates by how far the safe path bends from the straight line
+    (geodesic / straight-line distance at the start): a policy that only
+    fails where it must go around a shore or a hole needs memory, not caution."""
+    straight = np.hypot(*(ep["target_xy"] - ep["start_xy"]).T)
+    ratio = ep["start_geodesic_m"] / np.maximum(straight, 1e-9)
+    rows = []
+    for lo, hi in zip(DETOUR_BINS[:-1], DETOUR_BINS[1:]):
+        m = (ratio >= lo) & (ratio < hi) if lo > DETOUR_BINS[0] else ratio < hi
+        n = int(m.sum())
+        rate = (lambda code: float((ep["outcome"][m] == code).mean()) if n else None)  # noqa: E731 (None, not NaN: plain JSON)
+        rows.append({"detour_from": lo, "detour_to": hi if math.isfinite(hi) else None, "episodes": n, "success_rate": rate(SUCCESS), "depth_break_rate": rate(DEPTH_BREAK), "timeout_rate": rate(TIMEOUT)})
+    return rows
 
 
 def by_outcome(ep: dict) -> dict:
