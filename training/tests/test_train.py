@@ -55,8 +55,35 @@ def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir
     out = tmp_path / "results"
     assert cli(["report", "--runs", str(tmp_path / "runs"), "--out", str(out)]) == 0
     md = (out / "tables.md").read_text()
-    assert "| Ours (gp) | 1 |" in md and (out / "learning_curves.png").stat().st_size > 5000
-    assert list(out.glob("trajectories_gp_seed0.png"))  # tracks over the map with the belief
+    assert f"| `{run.name}` | gp-smoke-net32 |" in md and (out / "learning_curves.png").stat().st_size > 5000  # not a paper row: its own key
+    assert list(out.glob("trajectories_gp-smoke-net32_seed0.png"))  # tracks over the map with the belief
+
+
+def test_ppo_trains_exports_and_resumes(tmp_path, lake_dir):
+    path = write_config(tmp_path, lake_dir, total=256)
+    cfg = yaml.safe_load(path.read_text())
+    del cfg["sac"]
+    cfg.update(algo="ppo", eval_every_steps=128, checkpoint_every_steps=128, ppo={"n_steps": 32, "batch_size": 64, "n_epochs": 2, "net_arch": [32, 32]})
+    path.write_text(yaml.safe_dump(cfg))
+    assert cli(["train", "--config", str(path)]) == 0
+    (run,) = (tmp_path / "runs").iterdir()
+    assert run.name.startswith("ppo-gp__smoke__0__")
+    saved = yaml.safe_load((run / "config.yaml").read_text())
+    assert saved["ppo"]["n_steps"] == 32 and "sac" not in saved  # only the algorithm's own settings
+    res = json.loads((run / "eval_test.json").read_text())
+    assert res["onnx_max_abs_difference"] <= 1e-5  # the ONNX acts as SB3's PPO predict does
+    assert not (run / "checkpoints" / "last_replay_buffer.pkl").exists()
+    assert cli(["train", "--resume", str(run), "--total-timesteps", "512"]) == 0
+    assert (run / "checkpoints" / "last_step.txt").read_text().strip() == "512"
+    with open(run / "eval.csv") as f:
+        assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [128, 256, 384, 512]
+    from training.report import load_runs
+
+    assert [r["key"] for r in load_runs(tmp_path / "runs")] == ["ppo-gp-smoke-net32"]  # never a seed of SAC's gp row
+    bad = dict(cfg, init_model=str(run / "final_model.zip"))
+    path.write_text(yaml.safe_dump(bad))
+    with pytest.raises(ValueError, match="ppo takes neither"):
+        TrainConfig.load(path)
 
 
 def test_bad_train_config_fails_before_training(tmp_path):

@@ -1,9 +1,10 @@
-"""Export a trained SB3 SAC actor to ONNX (the artifact that deploys).
+"""Export a trained SB3 SAC (or PPO) actor to ONNX (the artifact that deploys).
 
 The observation the ONNX takes is exactly ``companion.observation``'s
 vector: its scaling is fixed inside the builder (no running statistics), so
 there is no separate normalization to carry; the output is the squashed,
-deterministic action in [-1, 1]^2. torch 2.15's default (dynamo) exporter
+deterministic action in [-1, 1]^2 (SAC's squashed mean; PPO's Gaussian mean
+clipped to the bounds, as SB3's ``predict`` does). torch 2.15's default (dynamo) exporter
 fails on SB3's actor, so the TorchScript exporter is used
 (``dynamo=False``, opset 17).
 """
@@ -28,16 +29,47 @@ def load_world_config(model_path: Path) -> dict | None:
 
 
 def load_model(model_path: str | Path):
-    """An SB3 SAC or SACLag model (the actor is the same kind either way)."""
+    """An SB3 SAC, SACLag or PPO model, whichever the file holds."""
     import zipfile
 
-    from stable_baselines3 import SAC
+    from stable_baselines3 import PPO, SAC
 
     from .saclag import SACLag
 
     with zipfile.ZipFile(model_path) as z:
         data = z.read("data").decode()
-    return (SACLag if '"cost_limit"' in data else SAC).load(model_path, device="cpu")
+    if '"cost_limit"' in data:
+        return SACLag.load(model_path, device="cpu")
+    if '"n_epochs"' in data:
+        return PPO.load(model_path, device="cpu")
+    return SAC.load(model_path, device="cpu")
+
+
+def deterministic_actor(model):
+    """A torch module: observation batch -> the deterministic action in [-1, 1]."""
+    import torch
+
+    class SACActor(torch.nn.Module):
+        def __init__(self, actor):
+            super().__init__()
+            self.actor = actor
+
+        def forward(self, obs):
+            return self.actor(obs, deterministic=True)
+
+    class PPOActor(torch.nn.Module):
+        def __init__(self, policy):
+            super().__init__()
+            self.policy = policy
+
+        def forward(self, obs):
+            p = self.policy
+            latent = p.mlp_extractor.forward_actor(p.extract_features(obs, p.pi_features_extractor))
+            return torch.clamp(p.action_net(latent), -1.0, 1.0)
+
+    if hasattr(model.policy, "actor"):
+        return SACActor(model.policy.actor).eval()
+    return PPOActor(model.policy).eval()
 
 
 def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict | None = None) -> Path:
@@ -51,15 +83,7 @@ def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict
     obs_size = int(model.observation_space.shape[0])
     world_config = world_config or load_world_config(model_path) or {}
 
-    class Actor(torch.nn.Module):
-        def __init__(self, actor):
-            super().__init__()
-            self.actor = actor
-
-        def forward(self, obs):
-            return self.actor(obs, deterministic=True)
-
-    actor = Actor(model.policy.actor).eval()
+    actor = deterministic_actor(model)
     out_path.parent.mkdir(parents=True, exist_ok=True)
     dummy = torch.zeros(1, obs_size, dtype=torch.float32)
     torch.onnx.export(
@@ -87,14 +111,11 @@ def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict
 
 
 def max_abs_difference(model_path: str | Path, onnx_path: str | Path, n: int = 1000, seed: int = 0) -> float:
-    """Largest |ONNX - SB3 actor (deterministic)| over ``n`` random observations."""
-    import torch
-
+    """Largest |ONNX - SB3 (deterministic ``predict``)| over ``n`` random observations."""
     from companion.policy import OnnxPolicy
 
     model = load_model(model_path)
     obs = np.random.default_rng(seed).normal(0, 1, (n, model.observation_space.shape[0])).astype(np.float32)
-    with torch.no_grad():
-        ref = model.policy.actor(torch.as_tensor(obs), deterministic=True).numpy()
+    ref, _ = model.predict(obs, deterministic=True)  # SB3's own path, not the module exported
     got = OnnxPolicy(onnx_path)(obs)
     return float(np.abs(got - ref).max())

@@ -32,6 +32,7 @@ EXTRA_ROWS = [
     ("gp_ring", "gp + belief rings (`gp_ring`)"),
     ("gp_ring-ring-from-gp", "gp + belief rings, trained on from the gp network (`gp_ring_from_gp`)"),
     ("gp-gamma995", "gp, discount 0.995 instead of 0.99 (`gp_net128_gamma995`)"),
+    ("ppo-gp", "gp observation, PPO instead of SAC (`ppo_gp`)"),
     ("gp", "Ours (gp), for reference"),
 ]
 CONTROLLERS = [("goal_seeking", "goal-seeking controller (ignores depth)"), ("band_follower", "band follower on the GP belief")]
@@ -116,7 +117,7 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
         run = cfg_path.parent
         cfg = yaml.safe_load(cfg_path.read_text())
         row = {"dir": run, "variant": (cfg.get("world") or {}).get("variant", "gp"), "algo": cfg.get("algo", "sac"), "seed": cfg.get("seed", 0), "name": cfg.get("name", "")}
-        row["key"] = "saclag" if row["algo"] == "saclag" else row["variant"]
+        row["key"] = {"saclag": "saclag", "ppo": "ppo-" + row["variant"]}.get(row["algo"], row["variant"])
         if (cfg.get("world") or {}).get("randomization") not in (None, "none", "off"):
             # Not a row of the paper's tables (they are without randomization); one key per experiment.
             row["key"] += "-" + (row["name"] if str(row["name"]).startswith("deployment") else "deployment")
@@ -126,7 +127,7 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
         elif not _is_paper_name(str(row["name"])):
             # Another setting of the same variant (a discount, a reward): its own experiment too.
             row["key"] += "-" + str(row["name"])
-        arch = [int(n) for n in ((cfg.get("sac") or {}).get("net_arch") or DEFAULT_NET_ARCH)]
+        arch = [int(n) for n in ((cfg.get("ppo" if row["algo"] == "ppo" else "sac") or {}).get("net_arch") or DEFAULT_NET_ARCH)]
         if arch != DEFAULT_NET_ARCH:
             # Another network size is another experiment: never averaged with the 2x256 seeds.
             row["key"] += net_suffix(arch)

@@ -45,6 +45,30 @@ class SACSettings:
 
 
 @dataclass
+class PPOSettings:
+    """SB3 PPO hyperparameters (``algo: ppo``): on-policy, many boats, big batches.
+
+    With n_envs = 256 and n_steps = 128 a rollout is 32,768 transitions and
+    costs n_epochs * 32,768 / batch_size gradient steps: ~400 transitions per
+    gradient step, against SAC's 4 -- it trades samples for wall time."""
+
+    learning_rate: float = 3e-4
+    n_steps: int = 128
+    """Vectorized steps per rollout (each adds n_envs transitions)."""
+    batch_size: int = 4096
+    n_epochs: int = 10
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    target_kl: float | None = None
+    net_arch: list[int] = field(default_factory=lambda: [256, 256])
+    """Separate actor and critic MLPs of these sizes."""
+
+
+@dataclass
 class SACLagSettings:
     """SAC-Lagrangian's constraint (cost = r_depth per step, in [0, 1])."""
 
@@ -62,13 +86,14 @@ class TrainConfig:
     """Experiment name (part of the run directory)."""
     seed: int = 0
     algo: str = "sac"
-    """"sac" or "saclag" (the safe-RL baseline; set world.reward.depth_weight: 0)."""
+    """"sac", "saclag" (the safe-RL baseline; set world.reward.depth_weight: 0) or "ppo"."""
     total_timesteps: int = 2_000_000
     """Environment transitions (all boats together)."""
     n_envs: int = 16
     world: dict[str, Any] = field(default_factory=dict)
     """Overrides of training.config.WorldConfig (variant, randomization, ...)."""
     sac: SACSettings = field(default_factory=SACSettings)
+    ppo: PPOSettings = field(default_factory=PPOSettings)
     saclag: SACLagSettings = field(default_factory=SACLagSettings)
     eval_maps_dir: str = "data/maps/val"
     eval_every_steps: int = 50_000
@@ -113,20 +138,28 @@ class TrainConfig:
             raise ValueError(f"{where}: unknown keys {sorted(unknown)}; expected some of {sorted(names)}")
         raw = dict(raw)
         parts = {}
-        for key, klass in (("sac", SACSettings), ("saclag", SACLagSettings)):
+        for key, klass in (("sac", SACSettings), ("ppo", PPOSettings), ("saclag", SACLagSettings)):
             part = raw.pop(key, {}) or {}
             part_names = {f.name for f in dataclasses.fields(klass)}
             if set(part) - part_names:
                 raise ValueError(f"{where}: {key}: unknown keys {sorted(set(part) - part_names)}")
             parts[key] = klass(**part)
         cfg = cls(**parts, **raw)
-        if cfg.algo not in ("sac", "saclag"):
-            raise ValueError(f"{where}: algo must be 'sac' or 'saclag', got {cfg.algo!r}")
+        if cfg.algo not in ("sac", "saclag", "ppo"):
+            raise ValueError(f"{where}: algo must be 'sac', 'saclag' or 'ppo', got {cfg.algo!r}")
+        if cfg.algo == "ppo" and (cfg.init_model or cfg.warmup != "random"):
+            raise ValueError(f"{where}: algo ppo takes neither init_model nor warmup (they are SAC's replay-buffer tools)")
         WorldConfig.from_any(cfg.world)  # validate now, not an hour into the run
         return cfg
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        d = dataclasses.asdict(self)
+        d.pop("ppo" if self.algo != "ppo" else "sac")  # only the algorithm's own settings in config.yaml
+        return d
+
+    @property
+    def net_arch(self) -> list[int]:
+        return list((self.ppo if self.algo == "ppo" else self.sac).net_arch)
 
 
 def run_name(cfg: TrainConfig) -> str:
@@ -215,13 +248,14 @@ def save_checkpoint(model, run_dir: Path) -> None:
     ck = run_dir / "checkpoints"
     ck.mkdir(exist_ok=True)
     model.save(ck / "last_model.zip")
-    model.save_replay_buffer(ck / "last_replay_buffer.pkl")
+    if hasattr(model, "save_replay_buffer"):  # off-policy only
+        model.save_replay_buffer(ck / "last_replay_buffer.pkl")
     (ck / "last_step.txt").write_text(f"{model.num_timesteps}\n")
 
 
 def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, argv: list[str] | None = None) -> Path:
     import torch
-    from stable_baselines3 import SAC
+    from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.logger import configure
 
     from .saclag import SACLag
@@ -242,7 +276,7 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
 
     train_maps = MapSet.from_dir(world_cfg.maps_dir, world_cfg.task, limit=world_cfg.max_maps, progress=True)
     env = VecMonitor(make_vec_env(cfg.n_envs, world_cfg, seed=cfg.seed, maps=train_maps, emit_cost=cfg.algo == "saclag"))
-    algo = SACLag if cfg.algo == "saclag" else SAC
+    algo = {"saclag": SACLag, "ppo": PPO}.get(cfg.algo, SAC)
     if cfg.warmup == "policy":
         algo = policy_warmup(algo)
     extra = dataclasses.asdict(cfg.saclag) if cfg.algo == "saclag" else {}
@@ -254,7 +288,8 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
         if not ckpt.exists():
             raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from ({ckpt})")
         model = algo.load(ckpt, env=env, device="cpu")
-        model.load_replay_buffer(run_dir / "checkpoints" / "last_replay_buffer.pkl")
+        if hasattr(model, "load_replay_buffer"):
+            model.load_replay_buffer(run_dir / "checkpoints" / "last_replay_buffer.pkl")
     elif cfg.init_model:
         if not Path(cfg.init_model).is_file():
             raise FileNotFoundError(f"init_model: {cfg.init_model} not found")
@@ -269,8 +304,9 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
             transplant(src, model, input_index(src_obs, _world_observation_config(world_cfg)))
         model.num_timesteps = 0
     else:
-        policy_kwargs = {"net_arch": list(cfg.sac.net_arch)}
-        model = algo("MlpPolicy", env, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu", verbose=0, **_sac_kwargs(cfg.sac), **extra)
+        policy_kwargs = {"net_arch": cfg.net_arch}
+        kwargs = _sac_kwargs(cfg.ppo) if cfg.algo == "ppo" else _sac_kwargs(cfg.sac)
+        model = algo("MlpPolicy", env, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu", verbose=0, **kwargs, **extra)
     model.set_logger(logger)
     remaining = cfg.total_timesteps - model.num_timesteps
     if remaining > 0:
@@ -358,7 +394,7 @@ def policy_warmup(algo):
     return PolicyWarmup
 
 
-def _sac_kwargs(s: SACSettings) -> dict:
+def _sac_kwargs(s: SACSettings | PPOSettings) -> dict:
     """The SB3 keyword arguments of the settings (all but the network shape)."""
     return {k: v for k, v in dataclasses.asdict(s).items() if k != "net_arch"}
 
