@@ -2,11 +2,12 @@
 # on-policy algorithm that can use the fast vectorized world (256 boats).
 # A rollout is 256 x 128 = 32,768 transitions, then 10 epochs of 8 batches of
 # 4,096: ~400 transitions per gradient step (SAC: 4). Budget in transitions is
-# therefore much larger than SAC's for the same wall time.
+# therefore much larger than SAC's for the same wall time: 20 M here took
+# ~5,000 transitions/s on one torch thread beside two other runs (measured).
 name: paper
 seed: 0
 algo: ppo
-total_timesteps: 50000000
+total_timesteps: 20000000
 n_envs: 256
 world:
   variant: gp
@@ -27,3 +28,4 @@ eval_episodes: 200
 checkpoint_every_steps: 5000000
 test_maps_dir: data/maps/test
 test_episodes: 1000
+torch_threads: 1
