@@ -2,8 +2,8 @@
 # on-policy algorithm that can use the fast vectorized world (256 boats).
 # A rollout is 256 x 128 = 32,768 transitions, then 10 epochs of 8 batches of
 # 4,096: ~400 transitions per gradient step (SAC: 4). Budget in transitions is
-# therefore much larger than SAC's for the same wall time: 20 M here took
-# ~5,000 transitions/s on one torch thread beside two other runs (measured).
+# therefore much larger than SAC's for the same wall time: 20 M is about 70 min
+# at the ~5,000 transitions/s measured on one torch thread beside two other runs.
 name: paper
 seed: 0
 algo: ppo
