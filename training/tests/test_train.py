@@ -63,7 +63,7 @@ def test_ppo_trains_exports_and_resumes(tmp_path, lake_dir):
     path = write_config(tmp_path, lake_dir, total=256)
     cfg = yaml.safe_load(path.read_text())
     del cfg["sac"]
-    cfg.update(algo="ppo", eval_every_steps=128, checkpoint_every_steps=128, ppo={"n_steps": 32, "batch_size": 64, "n_epochs": 2, "net_arch": [32, 32]})
+    cfg.update(algo="ppo", eval_every_steps=128, checkpoint_every_steps=128, ppo={"n_steps": 32, "batch_size": 64, "n_epochs": 2, "net_arch": [32, 32], "log_std_init": -1.5})
     path.write_text(yaml.safe_dump(cfg))
     assert cli(["train", "--config", str(path)]) == 0
     (run,) = (tmp_path / "runs").iterdir()
@@ -73,6 +73,9 @@ def test_ppo_trains_exports_and_resumes(tmp_path, lake_dir):
     res = json.loads((run / "eval_test.json").read_text())
     assert res["onnx_max_abs_difference"] <= 1e-5  # the ONNX acts as SB3's PPO predict does
     assert not (run / "checkpoints" / "last_replay_buffer.pkl").exists()
+    from training.export import load_model
+
+    assert load_model(run / "final_model.zip").policy_kwargs["log_std_init"] == -1.5
     assert cli(["train", "--resume", str(run), "--total-timesteps", "512"]) == 0
     assert (run / "checkpoints" / "last_step.txt").read_text().strip() == "512"
     with open(run / "eval.csv") as f:

@@ -66,6 +66,8 @@ class PPOSettings:
     target_kl: float | None = None
     net_arch: list[int] = field(default_factory=lambda: [256, 256])
     """Separate actor and critic MLPs of these sizes."""
+    log_std_init: float = 0.0
+    """Initial log standard deviation of the Gaussian policy (0: std 1, as wide as the action range)."""
 
 
 @dataclass
@@ -305,6 +307,8 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
         model.num_timesteps = 0
     else:
         policy_kwargs = {"net_arch": cfg.net_arch}
+        if cfg.algo == "ppo":
+            policy_kwargs["log_std_init"] = cfg.ppo.log_std_init
         kwargs = _sac_kwargs(cfg.ppo) if cfg.algo == "ppo" else _sac_kwargs(cfg.sac)
         model = algo("MlpPolicy", env, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu", verbose=0, **kwargs, **extra)
     model.set_logger(logger)
@@ -395,8 +399,8 @@ def policy_warmup(algo):
 
 
 def _sac_kwargs(s: SACSettings | PPOSettings) -> dict:
-    """The SB3 keyword arguments of the settings (all but the network shape)."""
-    return {k: v for k, v in dataclasses.asdict(s).items() if k != "net_arch"}
+    """The SB3 keyword arguments of the settings (all but the policy's shape)."""
+    return {k: v for k, v in dataclasses.asdict(s).items() if k not in ("net_arch", "log_std_init")}
 
 
 def _plain(obj):
