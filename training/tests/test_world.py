@@ -108,6 +108,17 @@ def test_progress_reward_is_alpha1_times_geodesic_gain(world):
     assert r.reward[0] == pytest.approx(world.cfg.reward.progress_weight * gain - depth_pen, abs=1e-5)
 
 
+def test_step_cost_is_paid_every_step_and_not_on_the_last(strip_maps):
+    plain = BoatWorld(1, {"max_steps": 5}, seed=0, maps=strip_maps)
+    costly = BoatWorld(1, {"max_steps": 5, "reward": {"step_cost": 0.25}}, seed=0, maps=strip_maps)
+    plain.reset(), costly.reset()
+    for t in range(5):
+        a, b = plain.step(np.zeros((1, 2)), auto_reset=False), costly.step(np.zeros((1, 2)), auto_reset=False)
+        if t < 4:
+            assert b.reward[0] == pytest.approx(a.reward[0] - 0.25)
+    assert b.outcome[0] == TIMEOUT and b.reward[0] == a.reward[0] == plain.cfg.reward.failure
+
+
 def test_backing_up_is_penalised(world):
     place_before_goal(world)
     still = world.step(np.array([[0.0, 0.0]]), auto_reset=False).reward[0]

@@ -104,6 +104,11 @@ class RewardConfig:
     """alpha_3, times r_depth in [0, 1]."""
     timeout_is_failure: bool = True
     """The paper gives r_fail on timeout too."""
+    step_cost: float = 0.0
+    """Subtracted at every step that does not end the episode (not in the
+    paper: 0). Discounting makes the timeout's r_fail 400 steps ahead nearly
+    free (0.018 of it at gamma 0.99), so a policy may learn to hold still;
+    a step cost makes waiting cost now."""
 
 
 @dataclass(frozen=True)

@@ -330,7 +330,7 @@ class BoatWorld:
         delta_d = geo - self.geodesic
         self.geodesic = geo
         cost = r_depth(self.depth_reading, cfg.task.depth_limit_m)
-        shaped = -rw.progress_weight * delta_d - rw.backward_weight * np.abs(np.minimum(action[:, 0], 0.0)) - rw.depth_weight * cost
+        shaped = -rw.progress_weight * delta_d - rw.backward_weight * np.abs(np.minimum(action[:, 0], 0.0)) - rw.depth_weight * cost - rw.step_cost
         reached = np.hypot(*(xy - self.target_xy).T) <= cfg.goal_radius_m
         outcome = np.full(n, RUNNING)
         outcome[reached] = SUCCESS
