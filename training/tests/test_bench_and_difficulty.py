@@ -28,3 +28,13 @@ def test_depth_blind_controller_fails_where_the_line_is_unsafe(lake_maps):
     # The map-knowing controller goes around what the depth-blind one hits.
     assert r["oracle_success_rate"] > max(0.9, r["goal_seeking_success_rate"])
     assert r["oracle_depth_break_rate"] < 0.05 and 0 < r["oracle_mean_length_steps"] <= r["max_steps"]
+
+
+def test_sac_gradient_rate_is_measured_and_threads_are_restored():
+    import torch
+
+    from training.bench import sac_gradient_rate
+
+    before = torch.get_num_threads()
+    rate = sac_gradient_rate([16, 16], threads=1, batch_size=32, obs_size=8, steps=20)
+    assert rate > 0 and torch.get_num_threads() == before

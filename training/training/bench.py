@@ -92,3 +92,45 @@ def run_bench(maps_dir: str, n_envs: int = 256, steps: int = 400, sync_steps: in
     except ImportError:
         pass
     return results
+
+
+def sac_gradient_rate(net_arch: list[int], threads: int, batch_size: int = 256, obs_size: int = 60, steps: int = 500) -> float:
+    """SB3 SAC gradient steps per second for a network size and torch thread
+    count (random transitions in the buffer: the cost of ``train`` alone)."""
+    import gymnasium as gym
+    import torch
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.logger import Logger
+
+    class Noise(gym.Env):
+        observation_space = gym.spaces.Box(-1, 1, (obs_size,), np.float32)
+        action_space = gym.spaces.Box(-1, 1, (2,), np.float32)
+
+        def reset(self, seed=None, options=None):
+            return np.zeros(obs_size, np.float32), {}
+
+        def step(self, action):
+            return self.observation_space.sample(), 0.0, False, False, {}
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(threads)
+    try:
+        m = SAC("MlpPolicy", Noise(), batch_size=batch_size, policy_kwargs={"net_arch": list(net_arch)}, learning_starts=0, buffer_size=5000, device="cpu", seed=0)
+        m.set_logger(Logger(None, []))
+        m.learn(2 * batch_size)
+        m.train(gradient_steps=20, batch_size=batch_size)  # warm-up
+        t = time.perf_counter()
+        m.train(gradient_steps=steps, batch_size=batch_size)
+        return steps / (time.perf_counter() - t)
+    finally:
+        torch.set_num_threads(before)
+
+
+def run_sac_bench(archs=((256, 256), (128, 128), (64, 64)), threads=(2, 1), steps: int = 500, progress=print) -> dict:
+    rows = []
+    for arch in archs:
+        for th in threads:
+            rate = sac_gradient_rate(list(arch), th, steps=steps)
+            progress(f"SAC {'x'.join(map(str, arch))}, {th} torch thread(s): {rate:.1f} gradient steps/s")
+            rows.append({"net_arch": list(arch), "torch_threads": th, "gradient_steps_per_s": round(rate, 1)})
+    return {"sac_gradient_steps": rows, "batch_size": 256, "cpu_count": os.cpu_count()}

@@ -30,8 +30,11 @@ def cmd_generate_maps(a) -> int:
 
 
 def cmd_bench(a) -> int:
-    from .bench import run_bench
+    from .bench import run_bench, run_sac_bench
 
+    if a.sac:
+        _write_json(a.json, run_sac_bench())
+        return 0
     res = run_bench(a.maps, n_envs=a.n_envs, steps=a.steps, sync_steps=a.sync_steps, variants=tuple(a.variants.split(",")))
     _write_json(a.json, res)
     return 0
@@ -176,13 +179,14 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--no-png", action="store_true", help="skip the PNG of each map")
     g.set_defaults(func=cmd_generate_maps)
 
-    b = sub.add_parser("bench", help="env-steps/s of the vectorized world vs a gymnasium SyncVectorEnv")
+    b = sub.add_parser("bench", help="env-steps/s of the vectorized world vs a gymnasium SyncVectorEnv (--sac: SAC's gradient steps/s)")
     b.add_argument("--maps", default="data/maps/train")
     b.add_argument("--n-envs", type=int, default=256)
     b.add_argument("--steps", type=int, default=400)
     b.add_argument("--sync-steps", type=int, default=40)
     b.add_argument("--variants", default="gp,privileged,no_gp", help="comma-separated; the first is the headline")
     b.add_argument("--json", help="write the results here")
+    b.add_argument("--sac", action="store_true", help="instead: SAC gradient steps/s for 2x256, 2x128 and 2x64 networks on 2 and 1 torch threads")
     b.set_defaults(func=cmd_bench)
 
     d = sub.add_parser("difficulty", help="how often the straight line is unsafe; a depth-blind controller's success")
