@@ -23,7 +23,11 @@ from sitl import RelayPorts
 class LinkFaults:
     def __init__(self, firmware_port: Path, link_path: Path, latency_s: float = 0.0, jitter_s: float = 0.0, drop: float = 0.0, corrupt: float = 0.0, seed: int = 0):
         self.latency_s, self.jitter_s, self.drop, self.corrupt = latency_s, jitter_s, drop, corrupt
-        self.rng = random.Random(seed)
+        # Faults draw from their own stream, one draw per byte, so which bytes are hit depends only on
+        # how many bytes have passed, never on how the OS chunked them or on the delay draws.
+        self.fault_rng = random.Random(seed)
+        self.delay_rng = random.Random(seed + 1)
+        self.bytes_relayed = 0
         self.ports = RelayPorts(firmware_port, link_path)
         self.fw, self.master, self.link_path = self.ports.fw, self.ports.master, self.ports.link_path
         self.bytes_dropped = 0
@@ -37,17 +41,18 @@ class LinkFaults:
     def _faulty(self, data: bytes) -> bytes:
         out = bytearray()
         for b in data:
-            if self.rng.random() < self.drop:
+            self.bytes_relayed += 1
+            if self.fault_rng.random() < self.drop:
                 self.bytes_dropped += 1
                 continue
-            if self.rng.random() < self.corrupt:
-                b ^= 1 << self.rng.randrange(8)
+            if self.fault_rng.random() < self.corrupt:
+                b ^= 1 << self.fault_rng.randrange(8)
                 self.bytes_corrupted += 1
             out.append(b)
         return bytes(out)
 
     def _delay(self) -> float:
-        return max(0.0, self.latency_s + self.rng.uniform(-self.jitter_s, self.jitter_s))
+        return max(0.0, self.latency_s + self.delay_rng.uniform(-self.jitter_s, self.jitter_s))
 
     def _run(self) -> None:
         last_due = {self.fw: 0.0, self.master: 0.0}

@@ -66,6 +66,8 @@ def test_corrupted_and_dropped_bytes_are_discarded_and_the_mission_goes_on(tmp_p
         finally:
             relay.close()
             world.close()
+    # With seed 1 the first drop falls on byte 1,936 and the first corruption on byte 1,959 of the stream.
+    assert relay.bytes_relayed > 5000
     assert relay.bytes_corrupted > 0 and relay.bytes_dropped > 0
     assert s["outcome"] == "success", out  # the mission went on
     assert s["bad_frames"] > 0  # the companion saw (and discarded) damaged frames from the firmware
