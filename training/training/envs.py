@@ -67,7 +67,7 @@ def make_env(config=None, seed: int | None = 0, maps: MapSet | None = None) -> B
     return BoatEnv(config, seed=seed, maps=maps)
 
 
-def make_vec_env(n_envs: int, config=None, seed: int | None = 0, maps: MapSet | None = None, emit_cost: bool = False):
+def make_vec_env(n_envs: int, config=None, seed: int | None = 0, maps: MapSet | None = None, emit_cost: bool = False, critic_features: bool = False):
     from .vec_env import BoatVecEnv
 
-    return BoatVecEnv(n_envs, config, seed=seed, maps=maps, emit_cost=emit_cost)
+    return BoatVecEnv(n_envs, config, seed=seed, maps=maps, emit_cost=emit_cost, critic_features=critic_features)

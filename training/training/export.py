@@ -28,6 +28,12 @@ def load_world_config(model_path: Path) -> dict | None:
     return None
 
 
+def actor_obs_size(model) -> int:
+    """The inputs the model's actor reads: all of the observation, unless the
+    critics also get training-only features (``training.asymmetric``)."""
+    return int(getattr(model.policy, "actor_obs_size", model.observation_space.shape[0]))
+
+
 def load_model(model_path: str | Path):
     """An SB3 SAC, SACLag or PPO model, whichever the file holds."""
     import zipfile
@@ -80,7 +86,7 @@ def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict
     if not model_path.is_file():
         raise FileNotFoundError(f"{model_path}: no such model")
     model = load_model(model_path)
-    obs_size = int(model.observation_space.shape[0])
+    obs_size = actor_obs_size(model)  # an asymmetric actor-critic's actor reads only the deployable inputs
     world_config = world_config or load_world_config(model_path) or {}
 
     actor = deterministic_actor(model)
@@ -117,5 +123,5 @@ def max_abs_difference(model_path: str | Path, onnx_path: str | Path, n: int = 1
     model = load_model(model_path)
     obs = np.random.default_rng(seed).normal(0, 1, (n, model.observation_space.shape[0])).astype(np.float32)
     ref, _ = model.predict(obs, deterministic=True)  # SB3's own path, not the module exported
-    got = OnnxPolicy(onnx_path)(obs)
+    got = OnnxPolicy(onnx_path)(obs[:, : actor_obs_size(model)])  # (critic-only inputs, if any, are last)
     return float(np.abs(got - ref).max())

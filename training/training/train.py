@@ -111,6 +111,11 @@ class TrainConfig:
     """Start from this model's networks (e.g. fine-tune the paper policy with the
     deployment randomization on); the replay buffer starts empty (see ``warmup``).
     A model of another observation variant is transplanted (``transplant``)."""
+    critic_features: bool = False
+    """Asymmetric actor-critic (SAC and SAC-Lag only, ``training.asymmetric``):
+    the critics also see training-only features of the true state (geodesic
+    distance to the target, true depths around the boat); the actor, the
+    exported policy, sees only the variant's observation."""
     warmup: str = "random"
     """Who acts for the first ``sac.learning_starts`` transitions, before any
     gradient step: "random" (SB3's uniform actions) or "policy" (the model's
@@ -151,6 +156,8 @@ class TrainConfig:
             raise ValueError(f"{where}: algo must be 'sac', 'saclag' or 'ppo', got {cfg.algo!r}")
         if cfg.algo == "ppo" and (cfg.init_model or cfg.warmup != "random"):
             raise ValueError(f"{where}: algo ppo takes neither init_model nor warmup (they are SAC's replay-buffer tools)")
+        if cfg.critic_features and (cfg.algo == "ppo" or cfg.init_model):
+            raise ValueError(f"{where}: critic_features is for SAC and SAC-Lag trained from scratch (not with algo ppo or init_model)")
         WorldConfig.from_any(cfg.world)  # validate now, not an hour into the run
         return cfg
 
@@ -277,13 +284,13 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
         f.write(shlex.join(argv if argv is not None else sys.argv) + "\n")
 
     train_maps = MapSet.from_dir(world_cfg.maps_dir, world_cfg.task, limit=world_cfg.max_maps, progress=True)
-    env = VecMonitor(make_vec_env(cfg.n_envs, world_cfg, seed=cfg.seed, maps=train_maps, emit_cost=cfg.algo == "saclag"))
+    env = VecMonitor(make_vec_env(cfg.n_envs, world_cfg, seed=cfg.seed, maps=train_maps, emit_cost=cfg.algo == "saclag", critic_features=cfg.critic_features))
     algo = {"saclag": SACLag, "ppo": PPO}.get(cfg.algo, SAC)
     if cfg.warmup == "policy":
         algo = policy_warmup(algo)
     extra = dataclasses.asdict(cfg.saclag) if cfg.algo == "saclag" else {}
     eval_maps = MapSet.from_dir(cfg.eval_maps_dir, world_cfg.task, progress=True)
-    eval_world = BoatWorld(min(100, cfg.eval_episodes), world_cfg, seed=0, maps=eval_maps)
+    eval_world = BoatWorld(min(100, cfg.eval_episodes), world_cfg, seed=0, maps=eval_maps, critic_features=cfg.critic_features)
     logger = configure(str(run_dir), ["csv", "tensorboard"])
     ckpt = run_dir / "checkpoints" / "last_model.zip"
     if resume:
@@ -306,11 +313,16 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
             transplant(src, model, input_index(src_obs, _world_observation_config(world_cfg)))
         model.num_timesteps = 0
     else:
-        policy_kwargs = {"net_arch": cfg.net_arch}
+        policy, policy_kwargs = "MlpPolicy", {"net_arch": cfg.net_arch}
         if cfg.algo == "ppo":
             policy_kwargs["log_std_init"] = cfg.ppo.log_std_init
+        if cfg.critic_features:
+            from .asymmetric import AsymmetricSACPolicy
+
+            policy = AsymmetricSACPolicy
+            policy_kwargs["actor_obs_size"] = env.get_attr("policy_obs_size")[0]
         kwargs = _sac_kwargs(cfg.ppo) if cfg.algo == "ppo" else _sac_kwargs(cfg.sac)
-        model = algo("MlpPolicy", env, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu", verbose=0, **kwargs, **extra)
+        model = algo(policy, env, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu", verbose=0, **kwargs, **extra)
     model.set_logger(logger)
     remaining = cfg.total_timesteps - model.num_timesteps
     if remaining > 0:

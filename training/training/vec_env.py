@@ -19,8 +19,8 @@ from .world import BoatWorld
 
 
 class BoatVecEnv(VecEnv):
-    def __init__(self, n_envs: int, config=None, seed: int | None = 0, maps: MapSet | None = None, emit_cost: bool = False):
-        self.world = BoatWorld(n_envs, config, seed=seed, maps=maps)
+    def __init__(self, n_envs: int, config=None, seed: int | None = 0, maps: MapSet | None = None, emit_cost: bool = False, critic_features: bool = False):
+        self.world = BoatWorld(n_envs, config, seed=seed, maps=maps, critic_features=critic_features)
         self.emit_cost = emit_cost  # every info gets "cost" (r_depth), for SAC-Lagrangian
         self.render_mode = None
         self._actions: np.ndarray | None = None

@@ -67,8 +67,20 @@ def make_belief(cfg: WorldConfig, shape: tuple[int, int], n: int) -> GPBelief:
     return GPBelief(cfg.belief, shape, n)
 
 
+# Critic-only features (``critic_features=True``), appended after the policy's observation:
+# the geodesic distance to the target, its slopes toward 8 bearings 2 m out, the true depth at
+# those bearings 2 m and 5 m out, and the true velocities. Training-time knowledge only.
+CRITIC_BEARINGS = 8
+CRITIC_RADII_M = (2.0, 5.0)
+CRITIC_SIZE = 1 + CRITIC_BEARINGS + CRITIC_BEARINGS * len(CRITIC_RADII_M) + 3
+
+
 class BoatWorld:
-    def __init__(self, n: int, config=None, seed: int | None = 0, maps: MapSet | None = None):
+    def __init__(self, n: int, config=None, seed: int | None = 0, maps: MapSet | None = None, critic_features: bool = False):
+        """``critic_features``: append ``CRITIC_SIZE`` privileged features to every
+        observation (for an asymmetric actor-critic, ``training.asymmetric``);
+        the policy's own inputs stay the first ``policy_obs_size``."""
+        self.critic_features = bool(critic_features)
         cfg = WorldConfig.from_any(config)
         self.cfg = cfg
         self.n = int(n)
@@ -143,8 +155,31 @@ class BoatWorld:
         self.rngs[i] = np.random.default_rng(seed)
 
     @property
-    def obs_size(self) -> int:
+    def policy_obs_size(self) -> int:
         return self.obs_cfg.size
+
+    @property
+    def obs_size(self) -> int:
+        return self.obs_cfg.size + (CRITIC_SIZE if self.critic_features else 0)
+
+    def critic_extra(self) -> np.ndarray:
+        """(N, CRITIC_SIZE) what only a critic may see, at the boats' present state."""
+        ms, s = self.maps, self.state
+        xy = s.xy()
+        scale = self.obs_cfg.range_scale_m
+        geo = ms.geodesic_at(self.map_index, self.goal_index, xy)
+        bearings = s.psi[:, None] + np.arange(CRITIC_BEARINGS) * (2 * np.pi / CRITIC_BEARINGS)
+        unit = np.stack([np.cos(bearings), np.sin(bearings)], axis=-1)  # (N, B, 2)
+        r0 = CRITIC_RADII_M[0]
+        geo_near = ms.geodesic_at(self.map_index, self.goal_index, xy[:, None, :] + r0 * unit)
+        slopes = np.clip((geo_near - geo[:, None]) / r0, -1.5, 1.5)
+        depths = [ms.depth_at(self.map_index, xy[:, None, :] + r * unit) for r in CRITIC_RADII_M]
+        depth = np.clip(np.concatenate(depths, axis=1) / self.cfg.task.depth_limit_m, -0.5, 2.0)
+        vel = np.stack([s.u, s.v, s.r], axis=1)
+        return np.concatenate([geo[:, None] / scale, slopes, depth, vel], axis=1).astype(np.float32)
+
+    def _with_critic(self, obs: np.ndarray) -> np.ndarray:
+        return np.concatenate([obs, self.critic_extra()], axis=1) if self.critic_features else obs
 
     # ------------------------------------------------------------- resets
     def reset(self, mask: np.ndarray | None = None) -> np.ndarray:
@@ -214,7 +249,7 @@ class BoatWorld:
                 part[idx] = 0.0
             self.grad_prev_depth[idx] = self.depth_reading[idx]
         frame = self._frame(xy, zeros, zeros, mask)
-        self.obs = self.frames.reset(frame, mask)
+        self.obs = self._with_critic(self.frames.reset(frame, mask))
         return self.obs
 
     # --------------------------------------------------------------- step
@@ -357,7 +392,7 @@ class BoatWorld:
         else:
             surge_accel, yaw_accel = (s.u - u0) / cfg.dt_s, (s.r - r0) / cfg.dt_s
         frame = self._frame(xy, surge_accel, yaw_accel)
-        obs = self.frames.push(frame)
+        obs = self._with_critic(self.frames.push(frame))  # extras at the boats' final state, before any reset
         done = terminated | truncated
         episode_length = np.where(done, t, 0)
         terminal_obs = None
