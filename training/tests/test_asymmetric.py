@@ -7,6 +7,7 @@ import pytest
 import torch
 import yaml
 
+from test_train import write_config
 from training.cli import main as cli
 from training.world import CRITIC_SIZE, BoatWorld
 
@@ -44,22 +45,9 @@ def test_critic_features_are_appended_without_changing_the_policy_inputs(lake_ma
 
 @pytest.fixture()
 def asym_run(tmp_path, lake_dir):
-    cfg = {
-        "name": "asym",
-        "total_timesteps": 400,
-        "n_envs": 4,
-        "critic_features": True,
-        "world": {"variant": "gp", "maps_dir": str(lake_dir), "max_steps": 50},
-        "sac": {"learning_starts": 100, "gradient_steps": 1, "buffer_size": 5000, "batch_size": 32, "net_arch": [32, 32]},
-        "eval_maps_dir": str(lake_dir),
-        "eval_every_steps": 200,
-        "eval_episodes": 8,
-        "checkpoint_every_steps": 200,
-        "test_maps_dir": str(lake_dir),
-        "test_episodes": 10,
-        "runs_dir": str(tmp_path / "runs"),
-    }
-    path = tmp_path / "asym.yaml"
+    path = write_config(tmp_path, lake_dir, total=400)
+    cfg = yaml.safe_load(path.read_text())
+    cfg.update(name="asym", critic_features=True, eval_every_steps=200, checkpoint_every_steps=200)
     path.write_text(yaml.safe_dump(cfg))
     assert cli(["train", "--config", str(path)]) == 0
     (run,) = (tmp_path / "runs").iterdir()
