@@ -9,14 +9,15 @@ the boat and the true velocities. The Q networks read all of it; the actor
 reads only the first ``actor_obs_size`` inputs (``ActorInputs``), so the
 exported ONNX takes the deployable observation and nothing else.
 
-The idea is Pinto et al.'s asymmetric actor-critic ("Asymmetric Actor Critic
-for Image-Based Robot Learning", RSS 2018). Why here: a value is easier to learn from the state than from a belief (the
-``privileged`` run learns in 0.25 M steps what ``gp`` needs 1.4 M for), and
-the actor is trained only through the critics' gradients. The critics also
-keep the actor's observation, the history-plus-state input that keeps the
-critic's target unbiased for a partially observed task (Baisero & Amato,
-"Unbiased Asymmetric Reinforcement Learning under Partial Observability",
-AAMAS 2022).
+The idea is Pinto et al.'s asymmetric actor-critic ("Asymmetric Actor
+Critic for Image-Based Robot Learning", RSS 2018). Why here: a value is
+easier to learn from the state than from a belief (the ``privileged`` run
+learns in 0.25 M steps what ``gp`` needs 1.4 M for), and the actor learns
+only through the critics' gradients. The critics keep the actor's inputs
+too: Baisero & Amato ("Unbiased Asymmetric Reinforcement Learning under
+Partial Observability", AAMAS 2022) show a critic of the state alone is
+biased where the actor cannot know the state, and one of history and state
+is not; the four frames and the belief stand in for the history here.
 """
 
 from __future__ import annotations
