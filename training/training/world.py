@@ -167,7 +167,7 @@ class BoatWorld:
         ms, s = self.maps, self.state
         xy = s.xy()
         scale = self.obs_cfg.range_scale_m
-        geo = ms.geodesic_at(self.map_index, self.goal_index, xy)
+        geo = self.geodesic  # kept at the boats' present positions by reset() and step()
         bearings = s.psi[:, None] + np.arange(CRITIC_BEARINGS) * (2 * np.pi / CRITIC_BEARINGS)
         unit = np.stack([np.cos(bearings), np.sin(bearings)], axis=-1)  # (N, B, 2)
         r0 = CRITIC_RADII_M[0]
