@@ -296,3 +296,18 @@ def test_train_from_a_model_of_another_variant(tmp_path, lake_dir):
     assert (ring_run / "final_model.zip").exists()
     (gp_run / "world_config.yaml").unlink()
     assert cli(["train", "--config", str(ring_cfg), "--init-model", str(gp_run / "final_model.zip")]) != 0  # which observation? refused
+
+
+def test_learning_curves_are_grouped_by_table(tmp_path):
+    from training.report import curve_groups, plot_curves
+
+    keys = ["gp", "gp-net128", "privileged-net128", "saclag-net128", "gp_plain-net128", "gp_extrap", "gp-asym-net128", "ppo-gp", "no_gp"]
+    assert curve_groups(keys) == [
+        ("Table I rows", ["gp", "gp-net128", "no_gp", "privileged-net128", "saclag-net128"]),
+        ("Ablation rows", ["gp_extrap", "gp_plain-net128"]),
+        ("Other experiments", ["gp-asym-net128", "ppo-gp"]),
+    ]
+    assert [title for title, _ in curve_groups(["gp_ring-ring-asym-net128"])] == ["Other experiments"]  # no empty panels
+    runs = [{"dir": Path(f"{k}__x__{s}__2026010{s}-000000"), "key": k, "seed": s, "curve": [(100, 0.1 * s, 1.0), (200, 0.2, 2.0)]} for k in ("gp", "ppo-gp") for s in (0, 1)]
+    plot_curves(runs, tmp_path / "curves.png")
+    assert (tmp_path / "curves.png").stat().st_size > 5000

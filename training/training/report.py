@@ -6,7 +6,8 @@
 ``report`` reads every run directory (``config.yaml``, ``eval.csv`` and, when
 finalized, ``eval_test.json``) and writes ``tables.md`` (mean ± std over
 seeds, unseen maps and ablation) and ``learning_curves.png`` (held-out
-success rate over training steps, mean and range over seeds).
+success rate over training steps, mean and range over seeds, one panel for
+the Table I rows, one for the ablation rows, one for every other experiment).
 """
 
 from __future__ import annotations
@@ -235,7 +236,28 @@ def load_controllers(out_dir: str | Path) -> dict[str, dict]:
     return found
 
 
+def _base_key(key: str) -> str:
+    """``gp-net128`` -> ``gp``: the table row a network-size key belongs to."""
+    m = re.fullmatch(r"(.+)-net\d+(x\d+)*", key)
+    return m.group(1) if m else key
+
+
+def curve_groups(keys) -> list[tuple[str, list[str]]]:
+    """The learning curves' panels: the paper's Table I rows, its ablation
+    rows, then every other experiment; empty panels are left out."""
+    table = {k for k, _ in TABLE_ROWS}
+    ablation = {k for k, _ in ABLATION_ROWS} - table
+    groups = {"Table I rows": [], "Ablation rows": [], "Other experiments": []}
+    for key in sorted(keys):
+        base = _base_key(key)
+        groups["Table I rows" if base in table else "Ablation rows" if base in ablation else "Other experiments"].append(key)
+    return [(title, ks) for title, ks in groups.items() if ks]
+
+
 def plot_curves(runs: list[dict], path: str | Path) -> None:
+    """Held-out success over training steps, one panel per group of
+    ``curve_groups``: at each evaluation, the mean over the seeds that reached
+    it, shaded from the lowest to the highest."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -245,21 +267,30 @@ def plot_curves(runs: list[dict], path: str | Path) -> None:
     for r in one_per_seed(runs):
         if r.get("curve"):
             by[r["key"]].append(np.array(r["curve"]))
-    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
-    for key, curves in sorted(by.items()):
-        n = min(len(c) for c in curves)
-        steps = curves[0][:n, 0]
-        sr = np.stack([c[:n, 1] for c in curves])
-        ax.plot(steps, sr.mean(0) * 100, label=f"{key} ({len(curves)} seed{'s' if len(curves) > 1 else ''})")
-        if len(curves) > 1:
-            ax.fill_between(steps, sr.min(0) * 100, sr.max(0) * 100, alpha=0.2)
-    ax.set_xlabel("environment steps")
-    ax.set_ylabel("success rate on held-out maps (%)")
-    ax.set_ylim(0, 100)
-    ax.grid(alpha=0.3)
-    ax.legend()
+    groups = curve_groups(by) or [("", [])]
+    fig, axes = plt.subplots(len(groups), 1, figsize=(8, 3.6 * len(groups)), dpi=110, squeeze=False)
+    cmap = plt.get_cmap("tab20")
+    for ax, (title, keys) in zip(axes[:, 0], groups):
+        for i, key in enumerate(keys):
+            curves = by[key]
+            at = defaultdict(list)  # a run still going (or stopped early) leaves the others' later points in
+            for c in curves:
+                for step, sr in c[:, :2]:
+                    at[int(step)].append(sr * 100)
+            steps = np.array(sorted(at))
+            color = cmap(2 * (i % 10) + i // 10 % 2)  # the ten dark tones first, then the light ones
+            ax.plot(steps, [np.mean(at[s]) for s in steps], color=color, label=f"{key} ({len(curves)} seed{'s' if len(curves) > 1 else ''})")
+            if len(curves) > 1:
+                ax.fill_between(steps, [min(at[s]) for s in steps], [max(at[s]) for s in steps], color=color, alpha=0.2)
+        ax.set_title(title, fontsize=10, loc="left")
+        ax.set_ylabel("held-out success (%)")
+        ax.set_ylim(0, 100)
+        ax.grid(alpha=0.3)
+        if keys:
+            ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    axes[-1, 0].set_xlabel("environment steps")
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
 
 
