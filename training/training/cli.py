@@ -105,35 +105,7 @@ def cmd_evaluate(a) -> int:
             print(f"--max-steps: must be >= 1, got {a.max_steps}", file=sys.stderr)
             return 2
         overrides["max_steps"] = a.max_steps
-    retarget = None
-    if a.retarget or a.retarget_param:
-        import dataclasses
-
-        from companion.retarget import RetargetConfig
-
-        fields = {f.name: f.type for f in dataclasses.fields(RetargetConfig)}
-        values = {}
-        for item in a.retarget_param or []:
-            key, sep, val = item.partition("=")
-            if not sep or key not in fields:
-                print(f"--retarget-param: expected KEY=VALUE with KEY one of {sorted(fields)}, got {item!r}", file=sys.stderr)
-                return 2
-            kind = {"int": int, "float": float, "bool": lambda v: v.lower() in ("1", "true", "yes")}[str(fields[key])]
-            try:
-                values[key] = kind(val)
-            except ValueError:
-                print(f"--retarget-param {key}: not a number: {val!r}", file=sys.stderr)
-                return 2
-        try:
-            retarget = RetargetConfig(**values)
-        except ValueError as e:
-            print(f"--retarget-param: {e}", file=sys.stderr)
-            return 2
-    try:
-        res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides, retarget=retarget)
-    except ValueError as e:
-        print(f"evaluate: {e}", file=sys.stderr)
-        return 2
+    res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides)
     _write_json(a.json, res)
     if a.json:
         csv_path = Path(a.json).with_suffix(".episodes.csv")
@@ -265,8 +237,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="override the policy's training world: none, deployment (what the boat with its compass sees) or deployment_no_compass",
     )
     v.add_argument("--max-steps", type=int, help="episode time limit in steps (default: the policy's training world, 400 = 80 s)")
-    v.add_argument("--retarget", action="store_true", help="put the stall re-targeting rule (companion.retarget) on top of the policy")
-    v.add_argument("--retarget-param", action="append", metavar="KEY=VALUE", help="a RetargetConfig setting (implies --retarget), e.g. detour_m=15")
     v.set_defaults(func=cmd_evaluate)
 
     x = sub.add_parser("export", help="SB3 SAC model -> ONNX (checked against the SB3 actor)")

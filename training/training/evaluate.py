@@ -45,45 +45,8 @@ def _policy_and_config(policy: str, config_overrides: dict | None):
     return (lambda w: onnx(w.obs)), cfg
 
 
-def frame_heading(world: BoatWorld) -> np.ndarray:
-    """The heading the world builds its frames with (the compass's or the GNSS course's where randomized)."""
-    rz = world.cfg.randomization
-    return world.gnss_heading if (rz.gnss_heading or rz.compass) else world.state.psi
-
-
-def with_retarget(fn, retarget):
-    """``fn(world)`` shown a sub-goal instead of the target while its boat is stalled
-    (``companion.retarget``); ``retarget`` is a ``RetargetConfig``."""
-    from types import SimpleNamespace
-
-    from companion.retarget import Retargeter
-
-    holder = {}
-
-    def wrapped(w):
-        xy, psi = w.state.xy(), frame_heading(w)
-        if "r" not in holder:
-            holder["r"] = Retargeter(w.obs_cfg, w.n, w.maps.extent_m, retarget)
-            holder["r"].reset(np.ones(w.n, dtype=bool), xy, psi)
-        else:
-            holder["r"].push(xy, psi)
-            holder["r"].reset(w.steps == 0, xy, psi)  # boats the last step started anew
-        holder["r"].update(w.target_xy)
-        return fn(SimpleNamespace(obs=holder["r"].rewrite(w.obs), obs_cfg=w.obs_cfg))
-
-    wrapped.retargeter = lambda: holder.get("r")
-    return wrapped
-
-
-def evaluate(
-    policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, config_overrides: dict | None = None, progress: bool = True, retarget=None
-) -> tuple[dict, dict]:
-    """``retarget``: a ``companion.retarget.RetargetConfig`` to put the stall rule on top of the policy."""
+def evaluate(policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, config_overrides: dict | None = None, progress: bool = True) -> tuple[dict, dict]:
     fn, cfg = _policy_and_config(policy, config_overrides)
-    if retarget is not None:
-        if policy == "baseline:goal_seeking":
-            raise ValueError("the goal-seeking controller steers from the world, not the observation: no re-targeting")
-        fn = with_retarget(fn, retarget)
     cfg.update({"maps_dir": str(maps_dir), "max_maps": None})
     cfg.update(config_overrides or {})
     maps = MapSet.from_dir(maps_dir, progress=progress)
@@ -104,8 +67,6 @@ def evaluate(
             "max_steps": world.cfg.max_steps,
         }
     )
-    if retarget is not None:
-        res["retarget"] = _plain(retarget)
     return res, ep
 
 
