@@ -349,7 +349,7 @@ def policy_problems(policy: Path) -> list[str]:
     if variant is None:
         return [f"policy: {policy} carries no asv.world_config metadata (export it with `python -m training export`)"]
     try:
-        obs = ObservationConfig(variant=variant, n_frames=int(wc.get("n_frames", 4)))
+        obs = ObservationConfig(variant=variant, n_frames=int(wc.get("n_frames", 4)), frame_stride=int(wc.get("frame_stride", 1)))
     except ValueError as e:
         return [f"policy: {e}"]
     if obs.size != pol.obs_size:

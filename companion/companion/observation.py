@@ -9,7 +9,8 @@ Each frame is the paper's observation o_i (Sec. III-E "Observation space"):
     depth gradients forward / backward / left / right      (if the variant has them)
     uncertainty forward / backward / left / right          (if the variant has it)
 
-and the policy sees the last ``n_frames`` frames, oldest first. Every feature
+and the policy sees ``n_frames`` frames, oldest first, ``frame_stride`` steps
+apart (1: the last ``n_frames`` steps, the paper's stack). Every feature
 is divided by a fixed scale from the config (no running statistics), so
 training and deployment see the same numbers by construction.
 
@@ -83,6 +84,9 @@ class ObservationConfig:
     """Which row of the paper's tables; see the module docstring."""
     n_frames: int = 4
     """Frames stacked (paper's T + 1)."""
+    frame_stride: int = 1
+    """Steps between stacked frames: 1 is the paper's stack; more spans a
+    longer past with the same number of inputs."""
     probe_distance_m: float = 2.0
     """Distance from the boat of the four gradient probes."""
     depth_limit_m: float = 3.0
@@ -104,6 +108,8 @@ class ObservationConfig:
         variant_spec(self.variant)
         if self.n_frames < 1:
             raise ValueError("ObservationConfig: n_frames must be >= 1")
+        if self.frame_stride < 1:
+            raise ValueError("ObservationConfig: frame_stride must be >= 1")
         if not self.probe_distance_m > 0:
             raise ValueError("ObservationConfig: probe_distance_m must be > 0")
         if not self.depth_limit_m > 0:
@@ -187,12 +193,12 @@ def belief_features(
 
 
 class FrameStack:
-    """The last ``n_frames`` frames per boat, oldest first."""
+    """``n_frames`` frames per boat, ``frame_stride`` steps apart, oldest first."""
 
     def __init__(self, cfg: ObservationConfig, n: int):
         self.cfg = cfg
         self.n = n
-        self.frames = np.zeros((n, cfg.n_frames, cfg.frame_size), dtype=np.float32)
+        self.frames = np.zeros((n, (cfg.n_frames - 1) * cfg.frame_stride + 1, cfg.frame_size), dtype=np.float32)  # every step's frame
 
     def reset(self, frame: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
         """Fill every slot of the selected boats with their first frame."""
@@ -206,7 +212,7 @@ class FrameStack:
         return self.observation()
 
     def observation(self) -> np.ndarray:
-        return self.frames.reshape(self.n, -1).copy()
+        return self.frames[:, :: self.cfg.frame_stride].reshape(self.n, -1).copy()
 
 
 def build_frame(

@@ -96,6 +96,7 @@ class Pilot:
         self.obs_cfg = ObservationConfig(
             variant=wc.get("variant", "gp"),
             n_frames=int(wc.get("n_frames", 4)),
+            frame_stride=int(wc.get("frame_stride", 1)),
             probe_distance_m=float(wc.get("probe_distance_m", 2.0)),
             depth_limit_m=depth_limit_m,
         )

@@ -97,6 +97,23 @@ def test_frame_stack_keeps_oldest_first_and_resets_by_mask():
     assert np.array_equal(obs[0, -7:], second[0])
 
 
+def test_frame_stack_with_a_stride_shows_frames_that_many_steps_apart():
+    cfg = ObservationConfig(variant="no_gp", n_frames=3, frame_stride=2)
+    assert cfg.size == 21  # the same inputs as three consecutive frames
+    st = FrameStack(cfg, 2)
+    f = [np.full((2, 7), k, dtype=np.float32) for k in range(7)]
+    obs = st.reset(f[0])
+    for k in range(1, 5):
+        obs = st.push(f[k])
+    assert obs[0, ::7].tolist() == [0, 2, 4]  # oldest first, two steps apart
+    obs = st.push(f[5])
+    assert obs[1, ::7].tolist() == [1, 3, 5]
+    obs = st.reset(f[6], np.array([True, False]))
+    assert obs[0, ::7].tolist() == [6, 6, 6] and obs[1, ::7].tolist() == [1, 3, 5]
+    with pytest.raises(ValueError, match="frame_stride"):
+        ObservationConfig(frame_stride=0)
+
+
 def test_ring_points_start_at_the_bow_and_turn_left():
     from companion.observation import ring_points
 

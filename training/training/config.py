@@ -127,6 +127,8 @@ class WorldConfig:
     """Timeout in steps (80 s)."""
     goal_radius_m: float = 1.0
     n_frames: int = 4
+    frame_stride: int = 1
+    """Steps between stacked frames (companion.observation); 1 is the paper's stack."""
     probe_distance_m: float = 2.0
     reward: RewardConfig = field(default_factory=RewardConfig)
     task: TaskConfig = field(default_factory=TaskConfig)

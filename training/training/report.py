@@ -35,6 +35,7 @@ EXTRA_ROWS = [
     ("gp-gamma995", "gp, discount 0.995 instead of 0.99 (`gp_net128_gamma995`)"),
     ("gp-asym", "gp, critics also see the true state (asymmetric actor-critic, `gp_asym_net128`)"),
     ("gp_ring-ring-asym", "gp + belief rings, asymmetric critic, from scratch (`gp_ring_asym_net128`)"),
+    ("gp-memory", "gp, 8 frames 12 steps apart (17 s of past) instead of the last 4 steps (`gp_memory_net128`)"),
     ("gp-deployment-asym", "gp in the deployment world, asymmetric critic, from scratch (`deployment_asym_net128`)"),
     ("ppo-gp", "gp observation, PPO instead of SAC (`ppo_gp`)"),
     ("ppo-gp-explore", "gp observation, PPO, std 0.37 at first and discount 0.995 (`ppo_gp_explore`)"),

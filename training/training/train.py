@@ -341,7 +341,7 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
 def _world_observation_config(world_cfg: WorldConfig):
     from companion.observation import ObservationConfig
 
-    return ObservationConfig(variant=world_cfg.variant, n_frames=world_cfg.n_frames, probe_distance_m=world_cfg.probe_distance_m)
+    return ObservationConfig(variant=world_cfg.variant, n_frames=world_cfg.n_frames, frame_stride=world_cfg.frame_stride, probe_distance_m=world_cfg.probe_distance_m)
 
 
 def _saved_observation_config(model_path: Path):
@@ -359,8 +359,10 @@ def input_index(src_obs, dst_obs) -> "np.ndarray":
     feature of the same frame in ``src_obs``'s, or -1 where it has none."""
     import numpy as np
 
-    if src_obs.n_frames != dst_obs.n_frames:
-        raise ValueError(f"init_model: {src_obs.n_frames} frames in the model, {dst_obs.n_frames} in this config")
+    if (src_obs.n_frames, src_obs.frame_stride) != (dst_obs.n_frames, dst_obs.frame_stride):
+        raise ValueError(
+            f"init_model: {src_obs.n_frames} frames {src_obs.frame_stride} steps apart in the model, {dst_obs.n_frames} frames {dst_obs.frame_stride} apart in this config"
+        )
     pos = {name: i for i, name in enumerate(src_obs.feature_names)}
     per_frame = [pos.get(name, -1) for name in dst_obs.feature_names]
     if all(i < 0 for i in per_frame):

@@ -95,6 +95,7 @@ class BoatWorld:
         self.obs_cfg = ObservationConfig(
             variant=cfg.variant,
             n_frames=cfg.n_frames,
+            frame_stride=cfg.frame_stride,
             probe_distance_m=cfg.probe_distance_m,
             depth_limit_m=cfg.task.depth_limit_m,
             range_scale_m=max(self.maps.extent_m),
