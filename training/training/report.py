@@ -265,9 +265,11 @@ def plot_curves(runs: list[dict], path: str | Path) -> None:
     import matplotlib.pyplot as plt
 
     by = defaultdict(list)
+    unfinished = defaultdict(int)  # no test evaluation yet: still training, or stopped early
     for r in one_per_seed(runs):
         if r.get("curve"):
             by[r["key"]].append(np.array(r["curve"]))
+            unfinished[r["key"]] += "test" not in r
     groups = curve_groups(by) or [("", [])]
     fig, axes = plt.subplots(len(groups), 1, figsize=(8, 3.6 * len(groups)), dpi=110, squeeze=False)
     cmap = plt.get_cmap("tab20")
@@ -280,7 +282,8 @@ def plot_curves(runs: list[dict], path: str | Path) -> None:
                     at[int(step)].append(sr * 100)
             steps = np.array(sorted(at))
             color = cmap(2 * (i % 10) + i // 10 % 2)  # the ten dark tones first, then the light ones
-            ax.plot(steps, [np.mean(at[s]) for s in steps], color=color, label=f"{key} ({len(curves)} seed{'s' if len(curves) > 1 else ''})")
+            label = f"{key} ({len(curves)} seed{'s' if len(curves) > 1 else ''}" + (f", {unfinished[key]} without a test" if unfinished[key] else "") + ")"
+            ax.plot(steps, [np.mean(at[s]) for s in steps], color=color, label=label)
             if len(curves) > 1:
                 ax.fill_between(steps, [min(at[s]) for s in steps], [max(at[s]) for s in steps], color=color, alpha=0.2)
         ax.set_title(title, fontsize=10, loc="left")
