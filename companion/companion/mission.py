@@ -337,7 +337,7 @@ def load_mission(path: str | Path) -> Mission:
 
 def policy_problems(policy: Path) -> list[str]:
     """The ONNX policy must load and expect the observation our builder makes for its variant."""
-    from .observation import ObservationConfig
+    from .observation import observation_config_of
     from .policy import OnnxPolicy, PolicyError
 
     try:
@@ -349,7 +349,7 @@ def policy_problems(policy: Path) -> list[str]:
     if variant is None:
         return [f"policy: {policy} carries no asv.world_config metadata (export it with `python -m training export`)"]
     try:
-        obs = ObservationConfig(variant=variant, n_frames=int(wc.get("n_frames", 4)), frame_stride=int(wc.get("frame_stride", 1)))
+        obs = observation_config_of(wc)
     except ValueError as e:
         return [f"policy: {e}"]
     if obs.size != pol.obs_size:

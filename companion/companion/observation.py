@@ -142,6 +142,19 @@ class ObservationConfig:
         return self.frame_size * self.n_frames
 
 
+def observation_config_of(world_config: dict, depth_limit_m: float = 3.0) -> ObservationConfig:
+    """The observation a policy was trained on, from its ``asv.world_config``
+    metadata (``python -m training export``); missing keys take the defaults."""
+    wc = world_config
+    return ObservationConfig(
+        variant=wc.get("variant", "gp"),
+        n_frames=int(wc.get("n_frames", 4)),
+        frame_stride=int(wc.get("frame_stride", 1)),
+        probe_distance_m=float(wc.get("probe_distance_m", 2.0)),
+        depth_limit_m=depth_limit_m,
+    )
+
+
 def wrap_angle(a: np.ndarray) -> np.ndarray:
     """Angle(s) wrapped to [-pi, pi)."""
     return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi

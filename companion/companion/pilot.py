@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .belief import BeliefConfig, GPBelief
-from .observation import FrameStack, ObservationConfig, build_frame
+from .observation import FrameStack, build_frame, observation_config_of
 from .policy import OnnxPolicy
 
 MOVING_MPS = 0.15  # below this the GNSS course is noise: dead-reckon the heading instead
@@ -93,13 +93,7 @@ class Pilot:
         wc = policy.world_config or {}
         self.policy = policy
         self.dt_s = float(wc.get("dt_s", 0.2))
-        self.obs_cfg = ObservationConfig(
-            variant=wc.get("variant", "gp"),
-            n_frames=int(wc.get("n_frames", 4)),
-            frame_stride=int(wc.get("frame_stride", 1)),
-            probe_distance_m=float(wc.get("probe_distance_m", 2.0)),
-            depth_limit_m=depth_limit_m,
-        )
+        self.obs_cfg = observation_config_of(wc, depth_limit_m)
         cs = belief_cfg.cell_size_m
         shape = (int(math.ceil(area_m[1] / cs)), int(math.ceil(area_m[0] / cs)))
         self.belief = GPBelief(belief_cfg, shape, n=1) if self.obs_cfg.spec.gradients == "belief" else None

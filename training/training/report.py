@@ -151,7 +151,11 @@ def load_runs(runs_dir: str | Path) -> list[dict]:
 def _is_paper_name(name: str) -> bool:
     """``paper`` (the paper's settings) or ``net128`` and the like (the paper's
     settings at another network size, which ``net_suffix`` keys apart)."""
-    return name == "paper" or re.fullmatch(r"net\d+(x\d+)*", name) is not None
+    return name == "paper" or re.fullmatch(_NET, name) is not None
+
+
+_NET = r"net\d+(?:x\d+)*"
+"""A network size in a key or a run name: ``net128``, ``net256x128``."""
 
 
 def net_suffix(arch: list[int]) -> str:
@@ -164,7 +168,7 @@ def _with_net_rows(rows: list[tuple[str, str]], keys) -> list[tuple[str, str]]:
     an empty 2x256 row is dropped when another size fills it."""
     out = []
     for key, label in rows:
-        others = sorted(k for k in keys if k.startswith(key + "-net") and k[len(key) + 4 :].replace("x", "").isdigit())
+        others = sorted(k for k in keys if k != key and _base_key(k) == key)
         if key in keys or not others:
             out.append((key, label))
         for k in others:
@@ -239,7 +243,7 @@ def load_controllers(out_dir: str | Path) -> dict[str, dict]:
 
 def _base_key(key: str) -> str:
     """``gp-net128`` -> ``gp``: the table row a network-size key belongs to."""
-    m = re.fullmatch(r"(.+)-net\d+(x\d+)*", key)
+    m = re.fullmatch(r"(.+)-" + _NET, key)
     return m.group(1) if m else key
 
 
