@@ -165,6 +165,32 @@ def test_report_counts_runs_of_one_seed_once_the_newest(tmp_path):
     assert "| 2 |" in row and "65.00 ± 7.07" in row  # (70 + 60) / 2, not the stale 50
 
 
+def test_report_reads_several_run_directories_and_each_run_once(tmp_path):
+    import yaml
+
+    from training.report import write_report
+
+    metrics = {"efficiency_score": 0.1, "depth_break_rate": 0.1, "velocity_smoothness": 0.1, "heading_smoothness": 0.1, "episodes": 10}
+
+    def run(parent, name, seed, sr):
+        d = tmp_path / parent / name
+        d.mkdir(parents=True)
+        (d / "config.yaml").write_text(yaml.safe_dump({"name": "paper", "seed": seed, "world": {"variant": "gp"}}))
+        (d / "eval_test.json").write_text(json.dumps({"success_rate": sr, **metrics}))
+
+    run("train", "gp__paper__1__20260102-100000", 1, 0.6)  # this session's run
+    run("results", "gp__paper__0__20260101-100000", 0, 0.8)  # committed earlier, its policy not kept
+    run("results", "gp__paper__1__20260102-100000", 1, 0.1)  # a stale copy of the run above
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "trajectories_gp_seed0.png").write_bytes(b"png")  # plotted when the run had its policy
+    md = write_report([tmp_path / "train", tmp_path / "results"], out).read_text()
+    row = next(line for line in md.splitlines() if line.startswith("| Ours (gp) |"))
+    assert "| 2 |" in row and "70.00 ± 14.14" in row  # seeds 0 and 1, the copy of seed 1 not read
+    assert "![trajectories gp seed 0](trajectories_gp_seed0.png)" in md
+    assert "seed 1](" not in md  # no policy and no plot: no link
+
+
 def test_report_keeps_other_network_sizes_in_their_own_rows(tmp_path):
     import yaml
 

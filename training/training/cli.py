@@ -262,7 +262,7 @@ def build_parser() -> argparse.ArgumentParser:
     f.set_defaults(func=cmd_finalize)
 
     r = sub.add_parser("report", help="runs -> the paper's tables (Markdown) and learning curves (PNG)")
-    r.add_argument("--runs", default="runs/train")
+    r.add_argument("--runs", nargs="+", default=["runs/train"], help="directories of runs (several: read in order, a run in two read once)")
     r.add_argument("--out", default="training/results")
     r.set_defaults(func=cmd_report)
 

@@ -117,10 +117,19 @@ def plot_trajectories(policy_onnx: str | Path, maps_dir: str, out_png: str | Pat
     return Path(out_png)
 
 
-def load_runs(runs_dir: str | Path) -> list[dict]:
+def load_runs(runs_dir: str | Path | list[str | Path]) -> list[dict]:
+    """Every run (a directory with a ``config.yaml``) under one or several
+    directories; a run found under two (by its directory name: a copy of
+    ``runs/train/<run>`` in ``training/results/runs/``) is read once, from the
+    first."""
     runs = []
-    for cfg_path in sorted(Path(runs_dir).glob("*/config.yaml")):
+    seen: set[str] = set()
+    dirs = [runs_dir] if isinstance(runs_dir, (str, Path)) else list(runs_dir)
+    for cfg_path in [c for d in dirs for c in sorted(Path(d).glob("*/config.yaml"))]:
         run = cfg_path.parent
+        if run.name in seen:
+            continue
+        seen.add(run.name)
         cfg = yaml.safe_load(cfg_path.read_text())
         row = {"dir": run, "variant": (cfg.get("world") or {}).get("variant", "gp"), "algo": cfg.get("algo", "sac"), "seed": cfg.get("seed", 0), "name": cfg.get("name", "")}
         row["key"] = {"saclag": "saclag", "ppo": "ppo-" + row["variant"]}.get(row["algo"], row["variant"])
@@ -302,13 +311,14 @@ def plot_curves(runs: list[dict], path: str | Path) -> None:
     plt.close(fig)
 
 
-def write_report(runs_dir: str | Path, out_dir: str | Path) -> Path:
-    runs = load_runs(runs_dir)
+def write_report(runs_dir: str | Path | list[str | Path], out_dir: str | Path) -> Path:
+    dirs = [runs_dir] if isinstance(runs_dir, (str, Path)) else list(runs_dir)
+    runs = load_runs(dirs)
     if not runs:
-        raise FileNotFoundError(f"no training runs (*/config.yaml) under {runs_dir}")
+        raise FileNotFoundError(f"no training runs (*/config.yaml) under {' '.join(map(str, dirs))}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    md = ["# Results\n", f"From `python -m training report --runs {runs_dir} --out {out_dir}`.\n", tables_markdown(runs, load_controllers(out))]
+    md = ["# Results\n", f"From `python -m training report --runs {' '.join(map(str, dirs))} --out {out_dir}`.\n", tables_markdown(runs, load_controllers(out))]
     md.append("### Runs\n\n| run | variant | held-out success (last eval) | steps | wall (min) |\n|---|---|---|---|---|")
     for r in runs:
         c = r.get("curve") or []
@@ -318,10 +328,12 @@ def write_report(runs_dir: str | Path, out_dir: str | Path) -> Path:
     md.append("\n![learning curves](learning_curves.png)\n")
     for r in runs:
         onnx = r["dir"] / "policy.onnx"
+        png = out / f"trajectories_{r['key']}_seed{r['seed']}.png"
         if onnx.exists() and "test" in r:
-            png = out / f"trajectories_{r['key']}_seed{r['seed']}.png"
             plot_trajectories(onnx, r["test"]["maps_dir"], png)
-            md.append(f"![trajectories {r['key']} seed {r['seed']}]({png.name})\n")
+        elif not png.exists():
+            continue  # no policy here (results copied without it) and no earlier plot
+        md.append(f"![trajectories {r['key']} seed {r['seed']}]({png.name})\n")
     path = out / "tables.md"
     path.write_text("\n".join(md) + "\n")
     return path
