@@ -10,7 +10,9 @@ Each frame is the paper's observation o_i (Sec. III-E "Observation space"):
     uncertainty forward / backward / left / right          (if the variant has it)
 
 and the policy sees ``n_frames`` frames, oldest first, ``frame_stride`` steps
-apart (1: the last ``n_frames`` steps, the paper's stack). Every feature
+apart (1: the last ``n_frames`` steps, the paper's stack), or, where
+``frame_lags`` is given, the frames of those steps back (0 the newest; e.g.
+the last four steps and a few older ones). Every feature
 is divided by a fixed scale from the config (no running statistics), so
 training and deployment see the same numbers by construction.
 
@@ -87,6 +89,10 @@ class ObservationConfig:
     frame_stride: int = 1
     """Steps between stacked frames: 1 is the paper's stack; more spans a
     longer past with the same number of inputs."""
+    frame_lags: tuple[int, ...] = ()
+    """Steps back of each stacked frame (0: this step's), in any order; the
+    observation lists them oldest first. Given, it replaces ``n_frames``
+    (set to its length) and ``frame_stride`` (which must stay 1)."""
     probe_distance_m: float = 2.0
     """Distance from the boat of the four gradient probes."""
     depth_limit_m: float = 3.0
@@ -110,6 +116,14 @@ class ObservationConfig:
             raise ValueError("ObservationConfig: n_frames must be >= 1")
         if self.frame_stride < 1:
             raise ValueError("ObservationConfig: frame_stride must be >= 1")
+        if self.frame_lags:
+            lags = [int(k) for k in self.frame_lags]
+            if self.frame_stride != 1:
+                raise ValueError("ObservationConfig: give frame_lags or frame_stride, not both")
+            if len(set(lags)) != len(lags) or min(lags) != 0:
+                raise ValueError(f"ObservationConfig: frame_lags must be distinct steps back >= 0 and hold 0 (this step), got {list(self.frame_lags)}")
+            object.__setattr__(self, "frame_lags", tuple(sorted(lags, reverse=True)))
+            object.__setattr__(self, "n_frames", len(lags))
         if not self.probe_distance_m > 0:
             raise ValueError("ObservationConfig: probe_distance_m must be > 0")
         if not self.depth_limit_m > 0:
@@ -120,6 +134,11 @@ class ObservationConfig:
     @property
     def spec(self) -> VariantSpec:
         return variant_spec(self.variant)
+
+    @property
+    def lags(self) -> tuple[int, ...]:
+        """Steps back of the stacked frames, oldest first (the last is 0)."""
+        return self.frame_lags or tuple(range((self.n_frames - 1) * self.frame_stride, -1, -self.frame_stride))
 
     @property
     def feature_names(self) -> tuple[str, ...]:
@@ -150,6 +169,7 @@ def observation_config_of(world_config: dict, depth_limit_m: float = 3.0) -> Obs
         variant=wc.get("variant", "gp"),
         n_frames=int(wc.get("n_frames", 4)),
         frame_stride=int(wc.get("frame_stride", 1)),
+        frame_lags=tuple(int(k) for k in wc.get("frame_lags") or ()),
         probe_distance_m=float(wc.get("probe_distance_m", 2.0)),
         depth_limit_m=depth_limit_m,
     )
@@ -206,12 +226,14 @@ def belief_features(
 
 
 class FrameStack:
-    """``n_frames`` frames per boat, ``frame_stride`` steps apart, oldest first."""
+    """The frames of ``cfg.lags`` steps back per boat, oldest first."""
 
     def __init__(self, cfg: ObservationConfig, n: int):
         self.cfg = cfg
         self.n = n
-        self.frames = np.zeros((n, (cfg.n_frames - 1) * cfg.frame_stride + 1, cfg.frame_size), dtype=np.float32)  # every step's frame
+        depth = cfg.lags[0] + 1
+        self.frames = np.zeros((n, depth, cfg.frame_size), dtype=np.float32)  # every step's frame, the newest last
+        self.slots = np.asarray([depth - 1 - k for k in cfg.lags])
 
     def reset(self, frame: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
         """Fill every slot of the selected boats with their first frame."""
@@ -225,7 +247,7 @@ class FrameStack:
         return self.observation()
 
     def observation(self) -> np.ndarray:
-        return self.frames[:, :: self.cfg.frame_stride].reshape(self.n, -1).copy()
+        return self.frames[:, self.slots].reshape(self.n, -1)
 
 
 def build_frame(

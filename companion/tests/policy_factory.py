@@ -5,7 +5,7 @@ import json
 import numpy as np
 
 
-def make_policy(path, variant="gp", n_frames=4, obs_size=None, seed=0, frame_stride=1):
+def make_policy(path, variant="gp", n_frames=4, obs_size=None, seed=0, frame_stride=1, frame_lags=()):
     """A small deterministic ONNX policy (tanh of a linear map) with the metadata
     `python -m training export` writes; built with onnx alone (no torch)."""
     import onnx
@@ -13,7 +13,7 @@ def make_policy(path, variant="gp", n_frames=4, obs_size=None, seed=0, frame_str
 
     from companion.observation import ObservationConfig
 
-    size = obs_size or ObservationConfig(variant=variant, n_frames=n_frames, frame_stride=frame_stride).size
+    size = obs_size or ObservationConfig(variant=variant, n_frames=n_frames, frame_stride=frame_stride, frame_lags=tuple(frame_lags)).size
     rng = np.random.default_rng(seed)
     w = numpy_helper.from_array((rng.normal(0, 0.3, (size, 2))).astype(np.float32), "w")
     graph = helper.make_graph(
@@ -25,7 +25,7 @@ def make_policy(path, variant="gp", n_frames=4, obs_size=None, seed=0, frame_str
     )
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
     model.ir_version = 8
-    for k, v in {"asv.variant": variant, "asv.obs_size": str(size), "asv.world_config": json.dumps({"variant": variant, "n_frames": n_frames, "frame_stride": frame_stride})}.items():
+    for k, v in {"asv.variant": variant, "asv.obs_size": str(size), "asv.world_config": json.dumps({"variant": variant, "n_frames": n_frames, "frame_stride": frame_stride, "frame_lags": list(frame_lags)})}.items():
         e = model.metadata_props.add()
         e.key, e.value = k, v
     onnx.save(model, str(path))

@@ -114,6 +114,25 @@ def test_frame_stack_with_a_stride_shows_frames_that_many_steps_apart():
         ObservationConfig(frame_stride=0)
 
 
+def test_frame_stack_with_lags_shows_the_last_steps_and_older_ones():
+    cfg = ObservationConfig(variant="no_gp", frame_lags=(0, 1, 6, 3))
+    assert cfg.n_frames == 4 and cfg.lags == (6, 3, 1, 0) and cfg.size == 28
+    assert ObservationConfig(variant="no_gp", n_frames=3, frame_stride=2).lags == (4, 2, 0)
+    st = FrameStack(cfg, 2)
+    f = [np.full((2, 7), k, dtype=np.float32) for k in range(12)]
+    obs = st.reset(f[0])
+    assert obs[0, ::7].tolist() == [0, 0, 0, 0]  # before there is a past, the first frame stands for it
+    for k in range(1, 10):
+        obs = st.push(f[k])
+    assert obs[0, ::7].tolist() == [3, 6, 8, 9]  # steps 9-6, 9-3, 9-1 and 9, oldest first
+    obs = st.reset(f[10], np.array([False, True]))
+    obs = st.push(f[11])
+    assert obs[0, ::7].tolist() == [4, 7, 9, 11] and obs[1, ::7].tolist() == [10, 10, 10, 11]
+    for bad, match in (({"frame_lags": (1, 2)}, "hold 0"), ({"frame_lags": (0, 1, 1)}, "distinct"), ({"frame_lags": (0, -2)}, ">= 0"), ({"frame_lags": (0, 4), "frame_stride": 2}, "not both")):
+        with pytest.raises(ValueError, match=match):
+            ObservationConfig(**bad)
+
+
 def test_ring_points_start_at_the_bow_and_turn_left():
     from companion.observation import ring_points
 

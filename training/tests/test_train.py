@@ -304,8 +304,11 @@ def test_transplant_starts_gp_ring_as_the_gp_network_it_came_from(lake_dir):
         for a, b in zip(q_dst, q_src):
             np.testing.assert_allclose(a.numpy(), b.numpy(), atol=1e-5)
     assert dst.log_ent_coef.item() == -3.0
-    with pytest.raises(ValueError, match="frames"):
-        input_index(ObservationConfig(variant="gp", n_frames=2), dst_obs)
+    # A model of fewer or other frames: the frames it saw (the same steps back) are copied, the rest start at 0.
+    two = input_index(ObservationConfig(variant="gp", n_frames=2), ObservationConfig(variant="gp", frame_lags=(0, 1, 2, 12)))
+    fs = ObservationConfig(variant="gp").frame_size
+    assert (two[: 2 * fs] == -1).all()  # 12 and 2 steps back: not in the model
+    assert two[2 * fs :].tolist() == list(range(2 * fs))  # 1 step back and this step, in the same order
 
 
 def test_train_from_a_model_of_another_variant(tmp_path, lake_dir):
@@ -337,3 +340,18 @@ def test_learning_curves_are_grouped_by_table(tmp_path):
     runs = [{"dir": Path(f"{k}__x__{s}__2026010{s}-000000"), "key": k, "seed": s, "curve": [(100, 0.1 * s, 1.0), (200, 0.2, 2.0)]} for k in ("gp", "ppo-gp") for s in (0, 1)]
     plot_curves(runs, tmp_path / "curves.png")
     assert (tmp_path / "curves.png").stat().st_size > 5000
+
+
+def test_every_committed_config_loads_and_builds_its_observation():
+    """A typo in a committed config (an unknown key, a bad stack) fails here, not an hour into a run."""
+    from training.config import WorldConfig
+    from training.train import TrainConfig, _world_observation_config
+
+    paths = sorted((Path(__file__).resolve().parents[1] / "training" / "configs").glob("*.yaml"))
+    assert len(paths) >= 10
+    sizes = {}
+    for p in paths:
+        cfg = TrainConfig.load(p)
+        sizes[p.stem] = _world_observation_config(WorldConfig.from_any(cfg.world)).size
+    assert sizes["gp"] == 60 and sizes["privileged"] == sizes["no_gp"] + 16 == 44
+    assert sizes["gp_lags_net128"] == sizes["gp_memory_net128"] == 120  # 8 frames of 15

@@ -268,9 +268,11 @@ def test_named_randomizations_and_exclusive_heading_models():
         WorldConfig.from_any({"randomization": "deploy"})
 
 
-def test_strided_frames_are_the_worlds_and_the_pilots_frames_of_steps_before(strip_maps):
-    """frame_stride = 3: the observation holds the frames of steps t-9, t-6, t-3, t,
-    in the world and in the companion's pilot built from the policy's metadata."""
+@pytest.mark.parametrize("stack, lags", [({"frame_stride": 3}, (9, 6, 3, 0)), ({"frame_lags": [0, 1, 4, 9]}, (9, 4, 1, 0))])
+def test_strided_frames_are_the_worlds_and_the_pilots_frames_of_steps_before(strip_maps, stack, lags):
+    """frame_stride = 3 or frame_lags: the observation holds the frames of those
+    steps before (t-9, t-6, t-3, t; or t-9, t-4, t-1, t), in the world and in the
+    companion's pilot built from the policy's metadata."""
     import sys
     import tempfile
     from pathlib import Path
@@ -281,19 +283,19 @@ def test_strided_frames_are_the_worlds_and_the_pilots_frames_of_steps_before(str
     from companion.policy import OnnxPolicy
     from policy_factory import make_policy
 
-    w = BoatWorld(1, {"variant": "no_gp", "frame_stride": 3}, seed=0, maps=strip_maps)
+    w = BoatWorld(1, {"variant": "no_gp", **stack}, seed=0, maps=strip_maps)
     plain = BoatWorld(1, {"variant": "no_gp"}, seed=0, maps=strip_maps)
     assert w.obs_cfg.size == plain.obs_cfg.size == 4 * 7
     w.reset()
     place(w, (20.0, 8.0), 0.0, target=(35.0, 8.0))
     with tempfile.TemporaryDirectory() as d:
-        make_policy(f"{d}/p.onnx", variant="no_gp", frame_stride=3)
+        make_policy(f"{d}/p.onnx", variant="no_gp", **stack)
         pilot = Pilot(OnnxPolicy(f"{d}/p.onnx"), BeliefConfig(), w.maps.extent_m, 3.0, (35.0, 8.0))
-    assert pilot.obs_cfg.frame_stride == 3
+    assert pilot.obs_cfg.lags == w.obs_cfg.lags == lags
     newest = []
     for k in range(12):
         obs = w.step(np.array([[0.8, 0.3 if k < 6 else -0.3]]), auto_reset=False).obs.reshape(4, 7)
         newest.append(obs[-1].copy())
         if k >= 9:
-            np.testing.assert_array_equal(obs, np.stack([newest[k - 9], newest[k - 6], newest[k - 3], newest[k]]))
+            np.testing.assert_array_equal(obs, np.stack([newest[k - lag] for lag in lags]))
     assert len({round(float(f[0]), 6) for f in newest}) == 12  # the range changed every step: the frames differ

@@ -129,6 +129,9 @@ class WorldConfig:
     n_frames: int = 4
     frame_stride: int = 1
     """Steps between stacked frames (companion.observation); 1 is the paper's stack."""
+    frame_lags: tuple[int, ...] = ()
+    """Steps back of each stacked frame, e.g. [0, 1, 2, 3, 10, 20]; given, it
+    replaces n_frames and frame_stride (companion.observation)."""
     probe_distance_m: float = 2.0
     reward: RewardConfig = field(default_factory=RewardConfig)
     task: TaskConfig = field(default_factory=TaskConfig)

@@ -341,7 +341,9 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
 def _world_observation_config(world_cfg: WorldConfig):
     from companion.observation import ObservationConfig
 
-    return ObservationConfig(variant=world_cfg.variant, n_frames=world_cfg.n_frames, frame_stride=world_cfg.frame_stride, probe_distance_m=world_cfg.probe_distance_m)
+    return ObservationConfig(
+        variant=world_cfg.variant, n_frames=world_cfg.n_frames, frame_stride=world_cfg.frame_stride, frame_lags=world_cfg.frame_lags, probe_distance_m=world_cfg.probe_distance_m
+    )
 
 
 def _saved_observation_config(model_path: Path):
@@ -356,18 +358,17 @@ def _saved_observation_config(model_path: Path):
 
 def input_index(src_obs, dst_obs) -> "np.ndarray":
     """For each input of ``dst_obs``'s observation, the index of the same
-    feature of the same frame in ``src_obs``'s, or -1 where it has none."""
+    feature of the frame the same steps back in ``src_obs``'s, or -1 where it
+    has none (a new feature, or a frame the model did not see: both stacks
+    hold this step's frame, so they always share one)."""
     import numpy as np
 
-    if (src_obs.n_frames, src_obs.frame_stride) != (dst_obs.n_frames, dst_obs.frame_stride):
-        raise ValueError(
-            f"init_model: {src_obs.n_frames} frames {src_obs.frame_stride} steps apart in the model, {dst_obs.n_frames} frames {dst_obs.frame_stride} apart in this config"
-        )
+    src_frame = {lag: f for f, lag in enumerate(src_obs.lags)}
     pos = {name: i for i, name in enumerate(src_obs.feature_names)}
     per_frame = [pos.get(name, -1) for name in dst_obs.feature_names]
     if all(i < 0 for i in per_frame):
         raise ValueError(f"init_model: variant {src_obs.variant!r} shares no feature with {dst_obs.variant!r}")
-    idx = [(f * src_obs.frame_size + i) if i >= 0 else -1 for f in range(dst_obs.n_frames) for i in per_frame]
+    idx = [(src_frame[lag] * src_obs.frame_size + i) if i >= 0 and lag in src_frame else -1 for lag in dst_obs.lags for i in per_frame]
     return np.asarray(idx, dtype=np.int64)
 
 

@@ -96,6 +96,7 @@ class BoatWorld:
             variant=cfg.variant,
             n_frames=cfg.n_frames,
             frame_stride=cfg.frame_stride,
+            frame_lags=cfg.frame_lags,
             probe_distance_m=cfg.probe_distance_m,
             depth_limit_m=cfg.task.depth_limit_m,
             range_scale_m=max(self.maps.extent_m),
