@@ -117,6 +117,10 @@ def plot_trajectories(policy_onnx: str | Path, maps_dir: str, out_png: str | Pat
     return Path(out_png)
 
 
+def _run_dirs(runs_dir: str | Path | list[str | Path]) -> list[Path]:
+    return [Path(runs_dir)] if isinstance(runs_dir, (str, Path)) else [Path(d) for d in runs_dir]
+
+
 def load_runs(runs_dir: str | Path | list[str | Path]) -> list[dict]:
     """Every run (a directory with a ``config.yaml``) under one or several
     directories; a run found under two (by its directory name: a copy of
@@ -124,8 +128,7 @@ def load_runs(runs_dir: str | Path | list[str | Path]) -> list[dict]:
     first."""
     runs = []
     seen: set[str] = set()
-    dirs = [runs_dir] if isinstance(runs_dir, (str, Path)) else list(runs_dir)
-    for cfg_path in [c for d in dirs for c in sorted(Path(d).glob("*/config.yaml"))]:
+    for cfg_path in [c for d in _run_dirs(runs_dir) for c in sorted(d.glob("*/config.yaml"))]:
         run = cfg_path.parent
         if run.name in seen:
             continue
@@ -312,7 +315,7 @@ def plot_curves(runs: list[dict], path: str | Path) -> None:
 
 
 def write_report(runs_dir: str | Path | list[str | Path], out_dir: str | Path) -> Path:
-    dirs = [runs_dir] if isinstance(runs_dir, (str, Path)) else list(runs_dir)
+    dirs = _run_dirs(runs_dir)
     runs = load_runs(dirs)
     if not runs:
         raise FileNotFoundError(f"no training runs (*/config.yaml) under {' '.join(map(str, dirs))}")
