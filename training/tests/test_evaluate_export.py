@@ -122,6 +122,20 @@ def test_evaluate_an_onnx_policy_and_the_baselines(tiny_model, tmp_path, lake_di
     assert res["variant"] == "gp"
 
 
+def test_evaluate_seeds_draw_other_episodes(lake_dir):
+    """Boat i of a world seeded s is boat i - 1 of one seeded s + 1; evaluation
+    seeds are spaced so that seed 1 is not seed 0 shifted by a boat."""
+
+    def starts(seed):
+        _, ep = evaluate("baseline:goal_seeking", str(lake_dir), episodes=12, seed=seed, progress=False)
+        return {tuple(np.round(xy, 6)) for xy in ep["start_xy"]}
+
+    s0, s1 = starts(0), starts(1)
+    assert len(s0) == len(s1) == 12
+    assert not s0 & s1  # no episode of seed 0 again under seed 1
+    assert starts(0) == s0  # and a seed is still repeatable
+
+
 def test_evaluate_cli_can_put_the_deployment_randomization_on(tiny_model, tmp_path, lake_dir):
     import json
 

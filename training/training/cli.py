@@ -229,7 +229,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--policy", required=True)
     v.add_argument("--maps", default="data/maps/test")
     v.add_argument("--episodes", type=int, default=1000)
-    v.add_argument("--seed", type=int, default=0)
+    v.add_argument("--seed", type=int, default=0, help="another seed, other episodes (none shared with seed 0's)")
     v.add_argument("--json", help="metrics here, and every episode in the .episodes.csv beside it")
     v.add_argument(
         "--randomization",

@@ -50,7 +50,9 @@ def evaluate(policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, co
     cfg.update({"maps_dir": str(maps_dir), "max_maps": None})
     cfg.update(config_overrides or {})
     maps = MapSet.from_dir(maps_dir, progress=progress)
-    world = BoatWorld(min(100, episodes), cfg, seed=seed, maps=maps)
+    n = min(100, episodes)
+    # Boat i draws from generator world_seed + i: seeds s and s + 1 must not share boats' episodes.
+    world = BoatWorld(n, cfg, seed=seed * n, maps=maps)
     ep = run_episodes(world, fn, episodes, progress=progress)
     res = metrics(ep)
     dist = np.hypot(*(ep["target_xy"] - ep["start_xy"]).T)
