@@ -15,7 +15,7 @@ from companion.observation import wrap_angle
 from .baselines import goal_seeking
 from .mapset import MapSet
 from .rollout import run_episodes
-from .world import DEPTH_BREAK, SUCCESS, BoatWorld
+from .world import DEPTH_BREAK, SUCCESS, BoatWorld, spaced_seed
 
 
 def straight_line_unsafe(maps: MapSet, map_index: np.ndarray, start_xy: np.ndarray, target_xy: np.ndarray, step_m: float = 0.1) -> np.ndarray:
@@ -65,11 +65,11 @@ def geodesic_oracle_action(world: BoatWorld, look_m: float = 2.0, directions: in
 def difficulty_report(maps: MapSet, episodes: int = 1000, n_boats: int = 100, seed: int = 0, config=None, progress: bool = False) -> dict:
     cfg = dict(config or {})
     cfg.setdefault("variant", "no_gp")  # the controller needs no belief
-    world = BoatWorld(n_boats, cfg, seed=seed * n_boats, maps=maps)  # disjoint boats' generators per seed
+    world = BoatWorld(n_boats, cfg, seed=spaced_seed(seed, n_boats), maps=maps)
     ep = run_episodes(world, goal_seeking_action, episodes, progress=progress)
     crosses = straight_line_unsafe(maps, ep["map_index"], ep["start_xy"], ep["target_xy"])
     success = ep["outcome"] == SUCCESS
-    world = BoatWorld(n_boats, cfg, seed=seed * n_boats, maps=maps)  # disjoint boats' generators per seed
+    world = BoatWorld(n_boats, cfg, seed=spaced_seed(seed, n_boats), maps=maps)
     oracle = run_episodes(world, geodesic_oracle_action, episodes, progress=progress)
     dist = np.hypot(*(ep["target_xy"] - ep["start_xy"]).T)
     return {

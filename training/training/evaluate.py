@@ -19,7 +19,7 @@ import numpy as np
 from .difficulty import goal_seeking_action, straight_line_unsafe
 from .mapset import MapSet
 from .rollout import metrics, run_episodes
-from .world import OUTCOME_NAMES, BoatWorld
+from .world import OUTCOME_NAMES, BoatWorld, spaced_seed
 
 BASELINES = ("baseline:goal_seeking", "baseline:band_follower")
 
@@ -51,8 +51,7 @@ def evaluate(policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, co
     cfg.update(config_overrides or {})
     maps = MapSet.from_dir(maps_dir, progress=progress)
     n = min(100, episodes)
-    # Boat i draws from generator world_seed + i: seeds s and s + 1 must not share boats' episodes.
-    world = BoatWorld(n, cfg, seed=seed * n, maps=maps)
+    world = BoatWorld(n, cfg, seed=spaced_seed(seed, n), maps=maps)
     ep = run_episodes(world, fn, episodes, progress=progress)
     res = metrics(ep)
     dist = np.hypot(*(ep["target_xy"] - ep["start_xy"]).T)

@@ -24,6 +24,13 @@ from .dynamics import BoatState, substep, thrust_newtons
 from .mapset import MapSet
 from .mixer import mix, sanitize
 
+def spaced_seed(seed: int, n: int) -> int:
+    """The world seed for run seed ``seed`` of ``n`` boats: boat i draws from
+    ``world seed + i``, so seeds s and s + 1 would otherwise share n - 1 boats'
+    episodes; spaced by ``n`` they share none (seed 0 stays 0)."""
+    return seed * n
+
+
 # Outcome codes of a finished episode.
 RUNNING, SUCCESS, DEPTH_BREAK, LEFT_MAP, TIMEOUT = 0, 1, 2, 3, 4
 OUTCOME_NAMES = {RUNNING: "running", SUCCESS: "success", DEPTH_BREAK: "depth_break", LEFT_MAP: "left_map", TIMEOUT: "timeout"}
