@@ -181,13 +181,14 @@ def test_report_reads_several_run_directories_and_each_run_once(tmp_path):
     run("train", "gp__paper__1__20260102-100000", 1, 0.6)  # this session's run
     run("results", "gp__paper__0__20260101-100000", 0, 0.8)  # committed earlier, its policy not kept
     run("results", "gp__paper__1__20260102-100000", 1, 0.1)  # a stale copy of the run above
+    run("results", "gp__paper__0__20251231-100000", 0, 0.2)  # an older try of seed 0
     out = tmp_path / "out"
     out.mkdir()
     (out / "trajectories_gp_seed0.png").write_bytes(b"png")  # plotted when the run had its policy
     md = write_report([tmp_path / "train", tmp_path / "results"], out).read_text()
     row = next(line for line in md.splitlines() if line.startswith("| Ours (gp) |"))
     assert "| 2 |" in row and "70.00 ± 14.14" in row  # seeds 0 and 1, the copy of seed 1 not read
-    assert "![trajectories gp seed 0](trajectories_gp_seed0.png)" in md
+    assert md.count("![trajectories gp seed 0](trajectories_gp_seed0.png)") == 1  # once, not once per try
     assert "seed 1](" not in md  # no policy and no plot: no link
 
 

@@ -329,7 +329,7 @@ def write_report(runs_dir: str | Path | list[str | Path], out_dir: str | Path) -
         md.append(f"| `{r['dir'].name}` | {r['key']} | {last[1] * 100:.1f} % | {last[0]:,} | {last[2] / 60:.0f} |" if last else f"| `{r['dir'].name}` | {r['key']} | — | — | — |")
     plot_curves(runs, out / "learning_curves.png")
     md.append("\n![learning curves](learning_curves.png)\n")
-    for r in runs:
+    for r in one_per_seed(runs):  # the run the tables count: retries of a seed would overwrite one plot
         onnx = r["dir"] / "policy.onnx"
         png = out / f"trajectories_{r['key']}_seed{r['seed']}.png"
         if onnx.exists() and "test" in r:
