@@ -334,10 +334,11 @@ def test_learning_curves_are_grouped_by_table(tmp_path):
     keys = ["gp", "gp-net128", "privileged-net128", "saclag-net128", "gp_plain-net128", "gp_extrap", "gp-asym-net128", "ppo-gp", "no_gp"]
     assert curve_groups(keys) == [
         ("Table I rows", ["gp", "gp-net128", "no_gp", "privileged-net128", "saclag-net128"]),
-        ("Ablation rows", ["gp_extrap", "gp_plain-net128"]),
+        ("Ablation rows", ["gp", "gp-net128", "gp_extrap", "gp_plain-net128", "no_gp"]),  # with the rows they ablate
         ("Other experiments", ["gp-asym-net128", "ppo-gp"]),
     ]
     assert [title for title, _ in curve_groups(["gp_ring-ring-asym-net128"])] == ["Other experiments"]  # no empty panels
+    assert [title for title, _ in curve_groups(["gp", "no_gp-net128"])] == ["Table I rows"]  # no panel of references alone
     runs = [{"dir": Path(f"{k}__x__{s}__2026010{s}-000000"), "key": k, "seed": s, "curve": [(100, 0.1 * s, 1.0), (200, 0.2, 2.0)]} for k in ("gp", "ppo-gp") for s in (0, 1)]
     plot_curves(runs, tmp_path / "curves.png")
     assert (tmp_path / "curves.png").stat().st_size > 5000

@@ -261,13 +261,21 @@ def _base_key(key: str) -> str:
 
 def curve_groups(keys) -> list[tuple[str, list[str]]]:
     """The learning curves' panels: the paper's Table I rows, its ablation
-    rows, then every other experiment; empty panels are left out."""
+    rows (with the Table I rows they are measured against, gp and no_gp),
+    then every other experiment; empty panels are left out."""
     table = {k for k, _ in TABLE_ROWS}
-    ablation = {k for k, _ in ABLATION_ROWS} - table
+    ablation = {k for k, _ in ABLATION_ROWS}
     groups = {"Table I rows": [], "Ablation rows": [], "Other experiments": []}
     for key in sorted(keys):
         base = _base_key(key)
-        groups["Table I rows" if base in table else "Ablation rows" if base in ablation else "Other experiments"].append(key)
+        if base in table:
+            groups["Table I rows"].append(key)
+        if base in ablation:
+            groups["Ablation rows"].append(key)
+        if base not in table | ablation:
+            groups["Other experiments"].append(key)
+    if all(_base_key(k) in table for k in groups["Ablation rows"]):
+        groups["Ablation rows"] = []  # the references alone are already in the first panel
     return [(title, ks) for title, ks in groups.items() if ks]
 
 
