@@ -36,6 +36,8 @@ EXTRA_ROWS = [
     ("gp-asym", "gp, critics also see the true state (asymmetric actor-critic, `gp_asym_net128`)"),
     ("gp_ring-ring-asym", "gp + belief rings, asymmetric critic, from scratch (`gp_ring_asym_net128`)"),
     ("gp-memory", "gp, 8 frames 12 steps apart (17 s of past) instead of the last 4 steps (`gp_memory_net128`)"),
+    ("gp-lags", "gp, the last 4 steps and frames 12, 24, 48 and 84 steps back (`gp_lags_net128`)"),
+    ("gp-utd8", "gp, one gradient step per 8 transitions and 4 M transitions (`gp_net128_utd8`)"),
     ("gp-deployment-asym", "gp in the deployment world, asymmetric critic, from scratch (`deployment_asym_net128`)"),
     ("ppo-gp", "gp observation, PPO instead of SAC (`ppo_gp`)"),
     ("ppo-gp-explore", "gp observation, PPO, std 0.37 at first and discount 0.995 (`ppo_gp_explore`)"),
