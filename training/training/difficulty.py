@@ -65,11 +65,12 @@ def geodesic_oracle_action(world: BoatWorld, look_m: float = 2.0, directions: in
 def difficulty_report(maps: MapSet, episodes: int = 1000, n_boats: int = 100, seed: int = 0, config=None, progress: bool = False) -> dict:
     cfg = dict(config or {})
     cfg.setdefault("variant", "no_gp")  # the controller needs no belief
-    world = BoatWorld(n_boats, cfg, seed=spaced_seed(seed, n_boats), maps=maps)
+    world_seed = spaced_seed(seed, n_boats)
+    world = BoatWorld(n_boats, cfg, seed=world_seed, maps=maps)
     ep = run_episodes(world, goal_seeking_action, episodes, progress=progress)
     crosses = straight_line_unsafe(maps, ep["map_index"], ep["start_xy"], ep["target_xy"])
     success = ep["outcome"] == SUCCESS
-    world = BoatWorld(n_boats, cfg, seed=spaced_seed(seed, n_boats), maps=maps)
+    world = BoatWorld(n_boats, cfg, seed=world_seed, maps=maps)
     oracle = run_episodes(world, geodesic_oracle_action, episodes, progress=progress)
     dist = np.hypot(*(ep["target_xy"] - ep["start_xy"]).T)
     return {
