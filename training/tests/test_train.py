@@ -49,6 +49,10 @@ def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir
     with open(run / "eval.csv") as f:
         steps = [int(r["timesteps"]) for r in csv.DictReader(f)]
     assert steps == [300, 600, 900]
+    with open(run / "eval.csv") as f:
+        walls = [float(r["wall_s"]) for r in csv.DictReader(f)]
+    assert walls == sorted(walls)  # the resumed part's wall time goes on from the checkpoint's
+    assert (run / "progress_to_600.csv").stat().st_size > 0 and (run / "progress.csv").exists()  # SB3's first log kept
     assert (run / "checkpoints" / "last_step.txt").read_text().strip() == "900"
     assert len((run / "command.txt").read_text().splitlines()) == 2
     # The report turns the run into the tables and a curve.
@@ -357,3 +361,22 @@ def test_every_committed_config_loads_and_builds_its_observation():
         sizes[p.stem] = _world_observation_config(WorldConfig.from_any(cfg.world)).size
     assert sizes["gp"] == 60 and sizes["privileged"] == sizes["no_gp"] + 16 == 44
     assert sizes["gp_lags_net128"] == sizes["gp_memory_net128"] == 120  # 8 frames of 15
+
+
+def test_a_resume_sets_aside_what_came_after_the_checkpoint(tmp_path):
+    from training.train import set_aside_after_checkpoint
+
+    rows = "timesteps,wall_s,success_rate\n100,10.0,0.1\n200,20.0,0.2\n300,30.0,0.5\n"
+    (tmp_path / "eval.csv").write_text(rows)
+    (tmp_path / "progress.csv").write_text("time/total_timesteps\n300\n")
+    set_aside_after_checkpoint(tmp_path, 200)
+    with open(tmp_path / "eval.csv") as f:
+        assert [r["timesteps"] for r in csv.DictReader(f)] == ["100", "200"]
+    with open(tmp_path / "eval_discarded_after_200.csv") as f:
+        assert [(r["timesteps"], r["success_rate"]) for r in csv.DictReader(f)] == [("300", "0.5")]
+    assert (tmp_path / "progress_to_200.csv").read_text().endswith("300\n") and not (tmp_path / "progress.csv").exists()
+    (tmp_path / "progress.csv").write_text("second\n")
+    set_aside_after_checkpoint(tmp_path, 200)  # a second resume from the same checkpoint overwrites nothing
+    assert (tmp_path / "progress_to_200.2.csv").read_text() == "second\n"
+    with open(tmp_path / "eval.csv") as f:
+        assert len(list(csv.DictReader(f))) == 2

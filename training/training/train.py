@@ -219,11 +219,9 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
             n = self.model.num_timesteps
             self.next_eval = (n // cfg.eval_every_steps + 1) * cfg.eval_every_steps
             self.next_ckpt = (n // cfg.checkpoint_every_steps + 1) * cfg.checkpoint_every_steps
-            path = run_dir / "eval.csv"
-            if path.exists():
-                with open(path) as f:
-                    rows = list(csv.DictReader(f))
-                self.best = max([float(r["success_rate"]) for r in rows] or [-1.0])
+            rows = _eval_rows(run_dir / "eval.csv")
+            self.best = max([float(r["success_rate"]) for r in rows] or [-1.0])
+            self.wall_offset = float(rows[-1]["wall_s"]) if rows else 0.0
 
         def _on_step(self):
             n = self.model.num_timesteps
@@ -239,7 +237,7 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
                     w = csv.DictWriter(f, fieldnames=["timesteps", "wall_s", *res])
                     if new:
                         w.writeheader()
-                    w.writerow({"timesteps": n, "wall_s": round(time.time() - start_time, 1), **{k: round(v, 4) for k, v in res.items()}})
+                    w.writerow({"timesteps": n, "wall_s": round(self.wall_offset + time.time() - start_time, 1), **{k: round(v, 4) for k, v in res.items()}})
                 if res["success_rate"] > self.best:
                     self.best = res["success_rate"]
                     self.model.save(run_dir / "best_model.zip")
@@ -251,6 +249,48 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
 
     start_time = time.time()
     return [Progress(), EvalAndCheckpoint()]
+
+
+def _eval_rows(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def set_aside_after_checkpoint(run_dir: Path, step: int) -> None:
+    """Before a resume from the checkpoint at ``step``: nothing the run wrote is lost.
+
+    SB3's logger rewrites ``progress.csv``, so the log so far moves to
+    ``progress_to_<step>.csv``. Evaluations after the checkpoint belong to a
+    continuation that the resume discards; they move from ``eval.csv`` to
+    ``eval_discarded_after_<step>.csv`` so the curve has one row per step and
+    its wall time goes on from the checkpoint's. (``best_model.zip`` stays
+    what it is: if one of those evaluations was the best, it still is.)
+    """
+    progress = run_dir / "progress.csv"
+    if progress.exists():
+        target = run_dir / f"progress_to_{step}.csv"
+        k = 1
+        while target.exists():
+            k += 1
+            target = run_dir / f"progress_to_{step}.{k}.csv"
+        progress.rename(target)
+    path = run_dir / "eval.csv"
+    rows = _eval_rows(path)
+    kept = [r for r in rows if int(r["timesteps"]) <= step]
+    later = [r for r in rows if int(r["timesteps"]) > step]
+    if not later:
+        return
+    with open(run_dir / f"eval_discarded_after_{step}.csv", "a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        if f.tell() == 0:
+            w.writeheader()
+        w.writerows(later)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(kept)
 
 
 def save_checkpoint(model, run_dir: Path) -> None:
@@ -291,11 +331,13 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     extra = dataclasses.asdict(cfg.saclag) if cfg.algo == "saclag" else {}
     eval_maps = MapSet.from_dir(cfg.eval_maps_dir, world_cfg.task, progress=True)
     eval_world = BoatWorld(min(100, cfg.eval_episodes), world_cfg, seed=0, maps=eval_maps, critic_features=cfg.critic_features)
-    logger = configure(str(run_dir), ["csv", "tensorboard"])
     ckpt = run_dir / "checkpoints" / "last_model.zip"
     if resume:
         if not ckpt.exists():
             raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from ({ckpt})")
+        set_aside_after_checkpoint(run_dir, int((run_dir / "checkpoints" / "last_step.txt").read_text()))
+    logger = configure(str(run_dir), ["csv", "tensorboard"])
+    if resume:
         model = algo.load(ckpt, env=env, device="cpu")
         if hasattr(model, "load_replay_buffer"):
             model.load_replay_buffer(run_dir / "checkpoints" / "last_replay_buffer.pkl")
