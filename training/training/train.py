@@ -8,6 +8,8 @@ Every run writes, under ``runs/train/{variant}__{name}__{seed}__{time}/``:
 ``progress.csv`` and TensorBoard events (SB3's logger), ``eval.csv``
 (success / depth breaks on held-out maps), ``checkpoints/`` (model and the
 replay buffer for resume), ``best_model.zip`` and ``final_model.zip``.
+A resume keeps the log so far as ``progress_to_<step>.csv`` and moves
+evaluations made after the checkpoint to ``eval_discarded_after_<step>.csv``.
 """
 
 from __future__ import annotations
