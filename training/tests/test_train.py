@@ -251,6 +251,33 @@ def test_report_has_a_table_for_gp_ring_and_the_controllers(tmp_path):
     assert "goal-seeking" not in md  # no file, no row
 
 
+def test_report_tables_success_by_detour_over_the_seeds_that_recorded_it(tmp_path):
+    import yaml
+
+    from training.report import load_runs, tables_markdown
+
+    metrics = {"efficiency_score": 0.2, "depth_break_rate": 0.05, "velocity_smoothness": 0.1, "heading_smoothness": 0.2, "episodes": 100}
+
+    def bins(*rates):
+        edges = [(1.0, 1.1), (1.1, 1.3), (1.3, 1.6), (1.6, None)]
+        return [{"detour_from": lo, "detour_to": hi, "episodes": 25, "success_rate": r, "depth_break_rate": 0.0, "timeout_rate": None if r is None else 1 - r} for (lo, hi), r in zip(edges, rates)]
+
+    for seed, sr, detours in ((0, 0.5, None), (1, 0.6, bins(0.9, 0.7, 0.5, 0.3)), (2, 0.4, bins(0.7, 0.5, 0.3, None))):
+        d = tmp_path / f"gp__paper__{seed}__20260101-100000"
+        d.mkdir()
+        (d / "config.yaml").write_text(yaml.safe_dump({"name": "paper", "seed": seed, "world": {"variant": "gp"}}))
+        (d / "eval_test.json").write_text(json.dumps({"success_rate": sr, **metrics, **({"by_detour": detours} if detours else {})}))
+    md = tables_markdown(load_runs(tmp_path))
+    assert "| Method | seeds | < 1.1 | 1.1–1.3 | 1.3–1.6 | ≥ 1.6 | all |" in md
+    rows = [line for line in md.split("### Success by detour", 1)[1].splitlines() if line.startswith("| Ours (gp)")]
+    assert len(rows) == 1  # gp is a row of both paper tables: listed once
+    # seeds 1 and 2 only (seed 0 has no detours); the last bin is empty on seed 2: seed 1's value alone
+    assert rows[0] == "| Ours (gp) | 2 | 80.00 ± 14.14 | 60.00 ± 14.14 | 40.00 ± 14.14 | 30.00 | 50.00 ± 14.14 |"
+    (tmp_path / "gp__paper__1__20260101-100000" / "eval_test.json").write_text(json.dumps({"success_rate": 0.6, **metrics}))
+    (tmp_path / "gp__paper__2__20260101-100000" / "eval_test.json").write_text(json.dumps({"success_rate": 0.4, **metrics}))
+    assert "Success by detour" not in tables_markdown(load_runs(tmp_path))  # nothing recorded, no table
+
+
 def test_policy_warmup_fills_the_buffer_with_the_policy_not_uniform_actions(lake_dir):
     import numpy as np
     import torch

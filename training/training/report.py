@@ -243,7 +243,48 @@ def tables_markdown(runs: list[dict], controllers: dict[str, dict] | None = None
                 cells = [f"{res[m] * scale:.2f}" if scale == 100 else f"{res[m]:.3f}" for m, _, scale in METRICS]
                 out.append(f"| {label} | — | " + " | ".join(cells) + " |")
         out.append("\nControllers learn nothing: one evaluation each (world seed 0), no training seeds.\n")
+    out.append(detour_markdown(by, controllers))
     return "\n".join(out) + "\n"
+
+
+def _bin_label(row: dict) -> str:
+    lo, hi = row["detour_from"], row["detour_to"]
+    return f"< {hi:g}" if lo <= 1.0 else (f"≥ {lo:g}" if hi is None else f"{lo:g}–{hi:g}")
+
+
+def detour_markdown(by: dict[str, list[dict]], controllers: dict[str, dict] | None = None) -> str:
+    """Success by how far the safe way bends (``by_detour`` of each test
+    evaluation: geodesic over straight-line distance at the start), one row
+    per experiment whose tests have it; empty when none has."""
+    rows = []
+    seen = set()
+    for key, label in _with_net_rows(TABLE_ROWS + ABLATION_ROWS + EXTRA_ROWS[:-1], by):
+        if key in seen:
+            continue
+        seen.add(key)
+        tests = [t for t in by.get(key, []) if t.get("by_detour")]
+        if tests:
+            rows.append((label, str(len(tests)), tests))
+    for key, label in CONTROLLERS:
+        res = (controllers or {}).get(key)
+        if res is not None and res.get("by_detour"):
+            rows.append((label, "—", [res]))
+    if not rows:
+        return ""
+    bins = [_bin_label(b) for b in rows[0][2][0]["by_detour"]]
+    out = ["### Success by detour (geodesic ÷ straight line at the start)\n", "| Method | seeds | " + " | ".join(bins) + " | all |", "|---|---|" + "---|" * (len(bins) + 1)]
+    counts = defaultdict(list)
+    for label, seeds, tests in rows:
+        cells = []
+        for k in range(len(bins)):
+            vals = [t["by_detour"][k]["success_rate"] for t in tests if t["by_detour"][k]["success_rate"] is not None]
+            counts[k] += [t["by_detour"][k]["episodes"] for t in tests]
+            cells.append(_cell(vals, 100.0).replace(" (1 seed)", ""))
+        cells.append(_cell([t["success_rate"] for t in tests], 100.0).replace(" (1 seed)", ""))
+        out.append(f"| {label} | {seeds} | " + " | ".join(cells) + " |")
+    per_bin = ", ".join(f"{b}: {np.mean(counts[k]):.0f}" for k, b in enumerate(bins))
+    out.append(f"\nSuccess rate (%) in each bin; episodes per bin and seed on average: {per_bin}. Only test evaluations that recorded the detours count (a row's seeds may be fewer than above).\n")
+    return "\n".join(out)
 
 
 def load_controllers(out_dir: str | Path) -> dict[str, dict]:
