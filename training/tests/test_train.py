@@ -407,3 +407,19 @@ def test_a_resume_sets_aside_what_came_after_the_checkpoint(tmp_path):
     assert (tmp_path / "progress_to_200.2.csv").read_text() == "second\n"
     with open(tmp_path / "eval.csv") as f:
         assert len(list(csv.DictReader(f))) == 2
+
+
+@pytest.mark.parametrize("variant, panels", [("gp", 2), ("privileged", 1)])
+def test_trajectory_plot_shows_the_belief_only_where_the_variant_has_one(tmp_path, lake_dir, variant, panels):
+    import sys
+
+    import matplotlib.image
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "companion" / "tests"))
+    from policy_factory import make_policy  # a small ONNX policy without torch
+
+    from training.report import plot_trajectories
+
+    png = plot_trajectories(make_policy(tmp_path / "p.onnx", variant=variant), str(lake_dir), tmp_path / "t.png", boats=2)
+    h, w = matplotlib.image.imread(png).shape[:2]
+    assert (h, w) == (560, 600 * panels)  # 6 in per panel at 100 dpi: no empty axes beside a belief-less policy

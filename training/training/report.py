@@ -96,7 +96,9 @@ def plot_trajectories(policy_onnx: str | Path, maps_dir: str, out_png: str | Pat
     starts, targets = world.start_xy.copy(), world.target_xy.copy()
     tracks, outcome, _ = drive(world, lambda w: pol(w.obs), world.cfg.max_steps)
     L = one.task.depth_limit_m
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5.6), dpi=100)
+    panels = 2 if world.belief is not None else 1  # no empty panel for variants without a belief
+    fig, axes = plt.subplots(1, panels, figsize=(6 * panels, 5.6), dpi=100, squeeze=False)
+    axes = axes[0]
     plot_map(one.maps[0], None, L, title=f"{Path(policy_onnx).parent.name}: {int((outcome == 1).sum())}/{boats} reached", ax=axes[0])
     colors = plt.cm.tab10(np.arange(boats) % 10)
     for i, tr in enumerate(tracks):
