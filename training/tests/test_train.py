@@ -2,6 +2,7 @@
 
 import csv
 import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -61,6 +62,42 @@ def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir
     md = (out / "tables.md").read_text()
     assert f"| `{run.name}` | gp-smoke-net32 |" in md and (out / "learning_curves.png").stat().st_size > 5000  # not a paper row: its own key
     assert list(out.glob("trajectories_gp-smoke-net32_seed0.png"))  # tracks over the map with the belief
+
+
+def test_a_checkpoint_stopped_mid_write_leaves_the_previous_one_whole(tmp_path, monkeypatch):
+    from stable_baselines3 import SAC
+
+    from training.train import complete_checkpoint, save_checkpoint
+
+    model = SAC("MlpPolicy", "Pendulum-v1", buffer_size=200, learning_starts=10, batch_size=8, policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")
+    model.learn(20)
+    save_checkpoint(model, tmp_path)
+    assert (tmp_path / "checkpoints" / "last_step.txt").read_text().strip() == "20"
+    model.learn(20, reset_num_timesteps=False)
+
+    def stopped(path):  # Ctrl-C while the replay buffer is being written
+        Path(path).write_bytes(b"partial")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(model, "save_replay_buffer", stopped)
+    with pytest.raises(KeyboardInterrupt):
+        save_checkpoint(model, tmp_path)
+    ck = complete_checkpoint(tmp_path)
+    assert ck == tmp_path / "checkpoints" and (ck / "last_step.txt").read_text().strip() == "20"
+    assert SAC.load(ck / "last_model.zip", device="cpu").num_timesteps == 20  # the model of that step, not the newer one
+    model2 = SAC.load(ck / "last_model.zip", device="cpu")
+    model2.load_replay_buffer(ck / "last_replay_buffer.pkl")
+    assert model2.replay_buffer.size() == 20
+    monkeypatch.undo()
+    save_checkpoint(model, tmp_path)  # the next checkpoint replaces it and clears the partial one
+    assert (tmp_path / "checkpoints" / "last_step.txt").read_text().strip() == "40"
+    assert not (tmp_path / "checkpoints.new").exists() and not (tmp_path / "checkpoints.old").exists()
+    # Stopped between the renames: the new checkpoint is whole but not yet in place.
+    (tmp_path / "checkpoints").rename(tmp_path / "checkpoints.new")
+    assert complete_checkpoint(tmp_path) == tmp_path / "checkpoints"
+    assert (tmp_path / "checkpoints" / "last_step.txt").read_text().strip() == "40"
+    shutil.rmtree(tmp_path / "checkpoints")
+    assert complete_checkpoint(tmp_path) is None
 
 
 def test_ppo_trains_exports_and_resumes(tmp_path, lake_dir):

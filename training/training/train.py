@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import shlex
+import shutil
 import sys
 import time
 from dataclasses import dataclass, field
@@ -296,12 +297,38 @@ def set_aside_after_checkpoint(run_dir: Path, step: int) -> None:
 
 
 def save_checkpoint(model, run_dir: Path) -> None:
-    ck = run_dir / "checkpoints"
-    ck.mkdir(exist_ok=True)
-    model.save(ck / "last_model.zip")
+    """Model, replay buffer and step into ``checkpoints/``, all or nothing: they
+    are written to ``checkpoints.new/`` (the step last) and swapped in by
+    renames, so a run stopped mid-write (the buffer is ~0.5 GB) keeps its
+    previous checkpoint whole instead of a new model beside an old step."""
+    ck, new, old = run_dir / "checkpoints", run_dir / "checkpoints.new", run_dir / "checkpoints.old"
+    shutil.rmtree(new, ignore_errors=True)
+    new.mkdir()
+    model.save(new / "last_model.zip")
     if hasattr(model, "save_replay_buffer"):  # off-policy only
-        model.save_replay_buffer(ck / "last_replay_buffer.pkl")
-    (ck / "last_step.txt").write_text(f"{model.num_timesteps}\n")
+        model.save_replay_buffer(new / "last_replay_buffer.pkl")
+    (new / "last_step.txt").write_text(f"{model.num_timesteps}\n")
+    shutil.rmtree(old, ignore_errors=True)
+    if ck.exists():
+        ck.rename(old)
+    new.rename(ck)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def complete_checkpoint(run_dir: Path) -> Path | None:
+    """The run's last whole checkpoint directory (``checkpoints/``, or after a
+    stop between the two renames of ``save_checkpoint`` the one that has its
+    step file), moved back to ``checkpoints/``; None if there is none."""
+    ck = run_dir / "checkpoints"
+    if not (ck / "last_step.txt").exists():
+        for alt in (run_dir / "checkpoints.new", run_dir / "checkpoints.old"):
+            if (alt / "last_step.txt").exists() and (alt / "last_model.zip").exists():
+                shutil.rmtree(ck, ignore_errors=True)
+                alt.rename(ck)
+                break
+        else:
+            return None
+    return ck
 
 
 def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, argv: list[str] | None = None) -> Path:
@@ -335,7 +362,7 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     eval_world = BoatWorld(min(100, cfg.eval_episodes), world_cfg, seed=0, maps=eval_maps, critic_features=cfg.critic_features)
     ckpt = run_dir / "checkpoints" / "last_model.zip"
     if resume:
-        if not ckpt.exists():
+        if complete_checkpoint(run_dir) is None:
             raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from ({ckpt})")
         set_aside_after_checkpoint(run_dir, int((run_dir / "checkpoints" / "last_step.txt").read_text()))
     logger = configure(str(run_dir), ["csv", "tensorboard"])
