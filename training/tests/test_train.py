@@ -460,3 +460,32 @@ def test_trajectory_plot_shows_the_belief_only_where_the_variant_has_one(tmp_pat
     png = plot_trajectories(make_policy(tmp_path / "p.onnx", variant=variant), str(lake_dir), tmp_path / "t.png", boats=2)
     h, w = matplotlib.image.imread(png).shape[:2]
     assert (h, w) == (560, 600 * panels)  # 6 in per panel at 100 dpi: no empty axes beside a belief-less policy
+
+
+def test_report_runs_table_sets_the_best_held_out_evaluation_beside_the_test(tmp_path):
+    import yaml
+
+    from training.report import load_runs, runs_markdown
+
+    metrics = {"efficiency_score": 0.2, "depth_break_rate": 0.05, "velocity_smoothness": 0.1, "heading_smoothness": 0.2, "episodes": 100}
+    # (run, held-out success per evaluation at 100 k, 200 k, 300 k, 400 k, test success)
+    for name, curve, test in (
+        ("gp__paper__0__20260101-100000", [0.1, 0.6, 0.4, 0.6], 0.5),  # best 0.6 first at 200 k; 2nd half (300 k, 400 k) 0.5
+        ("gp__paper__1__20260101-100000", [0.0, 0.2, 0.9, 0.5], 0.6),  # best 0.9 at 300 k; 2nd half 0.7
+        ("no_gp__paper__0__20260101-100000", [0.0, 0.0, 0.0, 0.0], 0.0),  # never succeeded: not in the summary
+        ("privileged__paper__0__20260101-100000", [0.5, 0.7], None),  # no test yet
+    ):
+        d = tmp_path / name
+        d.mkdir()
+        (d / "config.yaml").write_text(yaml.safe_dump({"name": "paper", "seed": int(name.split("__")[2]), "world": {"variant": name.split("__")[0]}}))
+        rows = "".join(f"{(i + 1) * 100000},{(i + 1) * 60.0},{sr},0.0,300\n" for i, sr in enumerate(curve))
+        (d / "eval.csv").write_text("timesteps,wall_s,success_rate,depth_break_rate,mean_episode_length\n" + rows)
+        if test is not None:
+            (d / "eval_test.json").write_text(json.dumps({"success_rate": test, "model": "best_model.zip", **metrics}))
+    md = runs_markdown(load_runs(tmp_path))
+    lines = md.splitlines()
+    assert "| `gp__paper__0__20260101-100000` | gp | 400,000 | 4 | 60.0 % | 60.0 % (0.2 M) | 50.0 % | 50.0 % |" in lines
+    assert "| `gp__paper__1__20260101-100000` | gp | 400,000 | 4 | 50.0 % | 90.0 % (0.3 M) | 70.0 % | 60.0 % |" in lines
+    assert "| `privileged__paper__0__20260101-100000` | privileged | 200,000 | 2 | 70.0 % | 70.0 % (0.2 M) | 70.0 % | — |" in lines
+    # best - test: 10 and 30 points (mean 20, std 14.1); test - 2nd half: 0 and -10 (mean -5, std 7.1)
+    assert "Over the 2 runs with a test and some success: the best held-out evaluation is 20.0 ± 14.1 points above the test of that snapshot, and the test 5.0 ± 7.1 points below the mean" in md

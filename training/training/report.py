@@ -367,6 +367,47 @@ def plot_curves(runs: list[dict], path: str | Path) -> None:
     plt.close(fig)
 
 
+def held_out_summary(curve: list[tuple[int, float, float]]) -> dict | None:
+    """The held-out curve in three numbers: the last evaluation, the best (and
+    when: the snapshot ``best_model.zip`` holds, the one tested) and the mean
+    of the evaluations in the second half of the run (after half its last
+    step), a level less flattered by picking the best of many noisy
+    evaluations."""
+    if not curve:
+        return None
+    best = max(curve, key=lambda c: c[1])  # the first of equal bests, as the callback keeps it
+    half = [c[1] for c in curve if c[0] > curve[-1][0] / 2]
+    return {"last": curve[-1][1], "steps": curve[-1][0], "wall_s": curve[-1][2], "best": best[1], "best_at": best[0], "second_half": float(np.mean(half))}
+
+
+def runs_markdown(runs: list[dict]) -> str:
+    """Every run, its held-out curve summed up beside its test; then how far
+    the best held-out evaluation and the second half's mean lie from the test,
+    over the runs that have both."""
+    lines = ["### Runs\n", "Held-out: 200 validation episodes per evaluation (the run's config says how many); \"best\" is the snapshot tested; \"2nd half\" the mean of the evaluations after half the run's last step.\n",
+             "| run | variant | steps | wall (min) | held-out: last | best (at) | 2nd half | test success |", "|---|---|---|---|---|---|---|---|"]
+    over, under = [], []
+    for r in runs:
+        h = held_out_summary(r.get("curve") or [])
+        test = r.get("test", {}).get("success_rate")
+        test_cell = f"{test * 100:.1f} %" if test is not None else "—"
+        if h is None:
+            lines.append(f"| `{r['dir'].name}` | {r['key']} | — | — | — | — | — | {test_cell} |")
+            continue
+        lines.append(f"| `{r['dir'].name}` | {r['key']} | {h['steps']:,} | {h['wall_s'] / 60:.0f} | {h['last'] * 100:.1f} % | {h['best'] * 100:.1f} % ({h['best_at'] / 1e6:.3g} M) | {h['second_half'] * 100:.1f} % | {test_cell} |")
+        if test is not None and h["best"] > 0 and r["test"].get("model", "best_model.zip") == "best_model.zip":
+            # (a run that never succeeded says nothing about selection, nor one whose test was of another snapshot)
+            over.append((h["best"] - test) * 100)
+            under.append((test - h["second_half"]) * 100)
+    if len(over) >= 2:
+        def gap(d: list[float]) -> str:
+            return f"{abs(np.mean(d)):.1f} ± {np.std(d, ddof=1):.1f} points {'above' if np.mean(d) >= 0 else 'below'}"
+
+        lines.append(f"\nOver the {len(over)} runs with a test and some success: the best held-out evaluation is {gap(over)} the test of that snapshot, "
+                     f"and the test {gap(under)} the mean of the second half's evaluations.")
+    return "\n".join(lines)
+
+
 def write_report(runs_dir: str | Path | list[str | Path], out_dir: str | Path) -> Path:
     dirs = _run_dirs(runs_dir)
     runs = load_runs(dirs)
@@ -375,11 +416,7 @@ def write_report(runs_dir: str | Path | list[str | Path], out_dir: str | Path) -
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     md = ["# Results\n", f"From `python -m training report --runs {' '.join(map(str, dirs))} --out {out_dir}`.\n", tables_markdown(runs, load_controllers(out))]
-    md.append("### Runs\n\n| run | variant | held-out success (last eval) | steps | wall (min) |\n|---|---|---|---|---|")
-    for r in runs:
-        c = r.get("curve") or []
-        last = c[-1] if c else None
-        md.append(f"| `{r['dir'].name}` | {r['key']} | {last[1] * 100:.1f} % | {last[0]:,} | {last[2] / 60:.0f} |" if last else f"| `{r['dir'].name}` | {r['key']} | — | — | — |")
+    md.append(runs_markdown(runs))
     plot_curves(runs, out / "learning_curves.png")
     md.append("\n![learning curves](learning_curves.png)\n")
     for r in one_per_seed(runs):  # the run the tables count: retries of a seed would overwrite one plot
