@@ -18,6 +18,16 @@ A companion that stops answering (killed, stuck) is waited for
 firmware's own failsafes act. Before the companion's first command (start-up,
 handshake, arming) the clock follows the wall clock, as on the boat.
 
+How long that start-up takes depends on the machine (a loaded CI runner is
+slower), so nothing of it may reach the mission: until the firmware's first
+armed sample after the arming's COMMAND_ACK (the first sample the companion's
+mission loop sees) the boat is held where it starts (as at a mooring: no
+current, no drift), the echosounder answers every ping with the true depth
+and the compass reads the heading plus its bias, without noise; at that
+sample the world's random streams start afresh from the seed, and the
+command answering it is waited for like every later one. A mission is then
+the same on a quiet machine and a loaded one.
+
 The boat is the training dynamics (`training.dynamics`) driven by the PWM the
 firmware outputs; GNSS (GGA + RMC, speed and course over ground) goes out at
 5 Hz, a compass reading (heading + noise + bias) every 20 ms, and each ping
@@ -103,8 +113,14 @@ class LockstepWorld:
         self.target_xy = None if target_xy is None else np.asarray(target_xy, dtype=float)
         # The companion judges arrival by the GNSS fix, up to one 0.2 s epoch old.
         self.goal_radius_m = goal_radius_m + goal_slack_m
+        self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.compass_rng = np.random.default_rng([seed, 1])  # its own stream: a compass changes no other draw
+        self.armed_at: float | None = None  # firmware time (s) of the first armed sample after the arming's ACK
+        self._armed_seq: int | None = None
+        self._arm_acked = False
+        self._down_seq = 0  # the last ASV_SAMPLE.seq read off the firmware's pty
+        self._sample_time: dict[int, int] = {}  # sample seq -> time_us the firmware sent it
         self.step_us = step_us
         self.command_wait_s = command_wait_s
         self.pwm = (1500, 1500)
@@ -182,6 +198,12 @@ class LockstepWorld:
         if down:
             for msg in self._down_parser.parse_buffer(down) or []:
                 kind = msg.get_type()
+                if kind == "ASV_SAMPLE":
+                    self._down_seq = max(self._down_seq, int(msg.seq))
+                if kind == "COMMAND_ACK" and msg.command == 400 and msg.result == 0:
+                    self._arm_acked = True  # (the firmware may send an armed sample before this ACK: the companion skips it)
+                elif kind == "ASV_SAMPLE" and self.armed_at is None and self._arm_acked and not msg.failsafe & 1:  # NOT_ARMED clear
+                    self._start_mission(int(msg.seq), msg.time_us / 1e6)
                 if kind == "ASV_SAMPLE" and (not self.failsafe_log or self.failsafe_log[-1][1] != msg.failsafe):
                     self.failsafe_log.append((msg.time_us / 1e6, int(msg.failsafe)))
                 elif kind == "STATUSTEXT":
@@ -208,6 +230,17 @@ class LockstepWorld:
             except OSError:
                 pass
 
+    def _start_mission(self, seq: int, t_s: float) -> None:
+        """The firmware's first armed sample: the start-up (however long it took
+        on this machine) is over; every draw from here on is the mission's own."""
+        self.armed_at, self._armed_seq = t_s, seq
+        self.rng = np.random.default_rng([self.seed, 2])
+        self.compass_rng = np.random.default_rng([self.seed, 3])
+        if seq in self._sample_time:  # its delay was drawn from the start-up stream: draw it again from the mission's
+            f = self.faults
+            delay = max(0.0, f.latency_s + self.rng.uniform(-1.0, 1.0) * f.jitter_s)
+            self._sample_due[seq] = self._last_due = self._sample_time[seq] + int(round(delay * 1e6))
+
     # ------------------------------------------------------------------ clock
     def _tick(self, t_us: int) -> None:
         """Relay the link, then one lockstep poll of the firmware at t_us."""
@@ -228,7 +261,9 @@ class LockstepWorld:
                 self.pwm = (left, right)
             elif kind == b"Q":
                 f = self.faults
-                if f.sbes_on and self.rng.random() >= f.sbes_dropout:
+                if f.sbes_on and self.armed_at is None:
+                    s.send_sbes(ping_distance_simple(max(self.depth_here(), 0.0)))  # start-up: the true depth, no draw
+                elif f.sbes_on and self.rng.random() >= f.sbes_dropout:
                     z = self.depth_here() + self.rng.normal(0.0, f.sbes_noise_m)
                     s.send_sbes(ping_distance_simple(max(z, 0.0)))
             elif kind == b"A":
@@ -236,12 +271,21 @@ class LockstepWorld:
                 if acked >= t_us:
                     break
         if sample_seq > self.sample_seq:
+            # Its frame read now, at its own step (a pty hands bytes over a little later, later still
+            # on a loaded machine): if it starts the mission, the mission's streams draw its delay.
+            wait_until = time.monotonic() + 1.0
+            self._relay()
+            while self._down_seq < sample_seq and time.monotonic() < wait_until:
+                select.select([self._fw], [], [], 0.01)
+                self._relay()
             f = self.faults
             delay = max(0.0, f.latency_s + self.rng.uniform(-1.0, 1.0) * f.jitter_s)
             self._last_due = max(t_us + int(round(delay * 1e6)), self._last_due)  # a serial link keeps order
             self._sample_due[sample_seq] = self._last_due
+            self._sample_time[sample_seq] = t_us
             for old in [q for q in self._sample_due if q < sample_seq - 64]:
                 del self._sample_due[old]
+                self._sample_time.pop(old, None)
             self.sample_seq = sample_seq
         if command_seq > self.command_seq:
             if self.first_command_at is None:
@@ -251,9 +295,11 @@ class LockstepWorld:
 
     def _hold_for_command(self) -> None:
         """Once a sample's command is due, wait for the companion to write it."""
-        if self.first_command_at is None or self._commands_seen >= self.sample_seq:
+        if self._armed_seq is None or self._commands_seen >= self.sample_seq:
             return
         seq = max((q for q, due in self._sample_due.items() if due <= self.time_us), default=0)
+        if self.first_command_at is None and seq < self._armed_seq:
+            return  # samples before arming go unanswered; the first armed one is waited for
         if self._commands_seen >= seq:
             return
         if self._gave_up_at is not None and self._commands_seen <= self._gave_up_at:
@@ -296,7 +342,8 @@ class LockstepWorld:
                 cur = np.array([f.current_xy], dtype=float)
                 left = thrust_newtons(np.array([fl]), self.params, np.array([f.thruster_gain[0]]))
                 right = thrust_newtons(np.array([fr]), self.params, np.array([f.thruster_gain[1]]))
-                substep(self.state, left, right, dyn_us / 1e6, self.params, cur)
+                if self.armed_at is not None:  # held at the start until armed
+                    substep(self.state, left, right, dyn_us / 1e6, self.params, cur)
                 xy = self.state.xy()[0]
                 self.track.append((t / 1e6, float(xy[0]), float(xy[1])))
                 self._judge(t / 1e6, xy)
@@ -304,7 +351,8 @@ class LockstepWorld:
                 next_compass += compass_us
                 f = self.faults
                 if f.compass_on:
-                    s.send_compass(bow_heading_deg(float(self.state.psi[0])) + f.compass_bias_deg + self.compass_rng.normal(0.0, f.compass_noise_deg))
+                    noise = 0.0 if self.armed_at is None else self.compass_rng.normal(0.0, f.compass_noise_deg)
+                    s.send_compass(bow_heading_deg(float(self.state.psi[0])) + f.compass_bias_deg + noise)
             if t >= next_gnss:
                 next_gnss += gnss_us
                 xy = self.state.xy()[0]

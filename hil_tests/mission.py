@@ -75,8 +75,11 @@ def run(
     clock: str = "sim",
     faults: Faults | None = None,
     maps: MapSet | None = None,
+    start_delay_s: float = 0.0,
 ) -> dict:
-    """One mission; clock "sim" (lockstep world, simulated time) or "real" (wall clock)."""
+    """One mission; clock "sim" (lockstep world, simulated time) or "real" (wall clock).
+    `start_delay_s`: wall time between the firmware's start and the companion's
+    (a slow machine's start-up, which the lockstep world keeps out of the mission)."""
     if maps is None:
         maps = MapSet.from_dir(maps_dir, limit=map_index + 1)
     one, start, target, heading, geodesic = pick_episode(maps, map_index, seed, max_geodesic_m)
@@ -95,6 +98,7 @@ def run(
         try:
             mission = workdir / "lake.yaml"
             mission.write_text(mission_yaml(link, target, one, policy, mission_s))
+            time.sleep(start_delay_s)
             proc = subprocess.run([sys.executable, "-m", "companion", "run", "--mission", str(mission)], capture_output=True, text=True, timeout=wall_limit)
         finally:
             world.close()
@@ -122,6 +126,9 @@ def run(
         res["world_outcome"] = world.outcome
         res["world_time_s"] = round(world.time_s, 2)
         res["held_wall_s"] = round(world.held_wall_s, 2)
+        res["armed_at_s"] = world.armed_at
+        # The track from the first armed sample on, on the mission's own clock: equal for equal missions.
+        res["track_since_armed"] = [(round(t - world.armed_at, 3), x, y) for t, x, y in world.track if t >= world.armed_at] if world.armed_at is not None else []
     return res
 
 

@@ -81,6 +81,21 @@ def _randomization(policy: OnnxPolicy, randomization: str | None) -> dict:
     return dataclasses.asdict(WorldConfig.from_any(cfg).randomization)
 
 
+def mcnemar_p(sim: list[bool], hil: list[bool]) -> float:
+    """Exact two-sided McNemar test on paired outcomes: how likely discordant
+    pairs at least this one-sided are if the loop and the simulator succeed
+    equally often. (20 missions cannot pin a gap to 10 points -- a success rate
+    over 20 episodes moves by about 11 -- but a loop that systematically loses
+    episodes the simulator wins shows here.)"""
+    b = sum(1 for s, h in zip(sim, hil) if s and not h)
+    c = sum(1 for s, h in zip(sim, hil) if h and not s)
+    n = b + c
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(0, min(b, c) + 1)) / 2**n
+    return min(1.0, 2 * tail)
+
+
 def soak(policy_path: Path, maps: MapSet, missions: int, clock: str = "sim", log=print, randomization: str | None = "deployment") -> dict:
     """Both sides with the deployment effects on (randomization "deployment", the
     default: the loop always has the boat's view of heading), or with the
@@ -125,6 +140,9 @@ def soak(policy_path: Path, maps: MapSet, missions: int, clock: str = "sim", log
         "hil_success_rate": hil,
         "gap_points": round(100 * (sim - hil), 1),
         "same_outcome_rate": agree,
+        "sim_only_successes": sum(1 for r in rows if r["sim_success"] and not r["hil_success"]),
+        "loop_only_successes": sum(1 for r in rows if r["hil_success"] and not r["sim_success"]),
+        "mcnemar_p": round(mcnemar_p([r["sim_success"] for r in rows], [r["hil_success"] for r in rows]), 4),
         "wall_s": round(time.monotonic() - t0, 1),
         "rows": rows,
     }

@@ -60,6 +60,7 @@ class MissionRun:
         self.last_sample_wall = time.monotonic()
         self.last_seq = 0
         self.statustexts: list[str] = []
+        self._backlog: list = []  # messages that came in the same read as the one _wait_for was after
 
     # ---------------------------------------------------------------- link
     def _connect(self, forward) -> Link:
@@ -74,6 +75,9 @@ class MissionRun:
 
     def _pump(self, timeout_s: float) -> list:
         """Messages that arrive within `timeout_s` (heartbeats go out meanwhile)."""
+        if self._backlog:
+            msgs, self._backlog = self._backlog, []
+            return msgs
         now = time.monotonic()
         if now - self.last_heartbeat_sent >= 0.5:
             self.link.heartbeat()
@@ -92,8 +96,10 @@ class MissionRun:
     def _wait_for(self, kind: str, timeout_s: float, accept=lambda m: True):
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            for msg in self._pump(0.05):
+            msgs = self._pump(0.05)
+            for i, msg in enumerate(msgs):
                 if msg.get_type() == kind and msg.get_srcSystem() == FIRMWARE_SYSID and accept(msg):
+                    self._backlog = msgs[i + 1 :]  # e.g. the first armed sample, read with the arming's ACK: the loop's first
                     return msg
         return None
 
