@@ -6,16 +6,19 @@ relays bytes to and from the SITL's. Time advances in `step_us` steps as fast
 as the machine allows, with one rule that makes the link delay exact: the
 ASV_COMMAND answering sample k is handed to the firmware `latency_k` after
 sample k was sent (drawn per sample as latency +/- jitter, in simulated
-time; the firmware's io task reads it at the next step, so measured latencies
-are the injected ones plus one `step_us`), and if the companion has not written it by then, the world holds the
+time, on the `step_us` grid; each step tells the SITL how many bytes the
+world has written into its port, and it reads them all before it polls at
+that time, so a command lands on its step however slowly the pty hands it
+over), and if the companion has not written it by then, the world holds the
 clock until it does. The companion's own compute time therefore never shows
 on the firmware's clock; the injected latency does, exactly as in the training
 simulator. Other frames (heartbeats, parameters, arming) pass at once, except
 that, as on a serial line, none overtakes a command still waiting for its time.
 
 A companion that stops answering (killed, stuck) is waited for
-`command_wait_s` of wall time once; then the clock runs free and the
-firmware's own failsafes act. Before the companion's first command (start-up,
+`command_wait_s` of wall time once (its first answer, which also warms up
+its belief and policy, `first_command_wait_s`: a loaded machine can take
+seconds); then the clock runs free and the firmware's own failsafes act. Before the companion's first command (start-up,
 handshake, arming) the clock follows the wall clock, as on the boat.
 
 How long that start-up takes depends on the machine (a loaded CI runner is
@@ -97,6 +100,7 @@ class LockstepWorld:
         seed: int = 0,
         step_us: int = 2000,
         command_wait_s: float = 2.0,
+        first_command_wait_s: float = 30.0,
     ):
         if not sitl.lockstep:
             raise ValueError("LockstepWorld needs Sitl(..., lockstep=True)")
@@ -115,6 +119,7 @@ class LockstepWorld:
         self.goal_radius_m = goal_radius_m + goal_slack_m
         self.seed = seed
         self.rng = np.random.default_rng(seed)
+        self.latency_rng = np.random.default_rng([seed, 4])  # start-up; each stream starts afresh with the mission
         self.compass_rng = np.random.default_rng([seed, 1])  # its own stream: a compass changes no other draw
         self.armed_at: float | None = None  # firmware time (s) of the first armed sample after the arming's ACK
         self._armed_seq: int | None = None
@@ -123,6 +128,7 @@ class LockstepWorld:
         self._sample_time: dict[int, int] = {}  # sample seq -> time_us the firmware sent it
         self.step_us = step_us
         self.command_wait_s = command_wait_s
+        self.first_command_wait_s = first_command_wait_s
         self.pwm = (1500, 1500)
         self.pwm_log: list[tuple[float, int, int]] = []  # (firmware time s, left, right) on each change
         self.time_us = 1
@@ -137,6 +143,7 @@ class LockstepWorld:
         self.sample_seq = 0  # the last sample the firmware sent
         self.command_seq = 0  # the sample the firmware's last accepted command answered
         self.held_wall_s = 0.0  # wall time spent waiting for the companion
+        self._fw_written = 0  # bytes written into the firmware's port (announced with each step)
         self.error: BaseException | None = None
         self._sample_due: dict[int, int] = {}  # sample seq -> time_us its command is due at the firmware
         self._last_due = 0
@@ -199,13 +206,16 @@ class LockstepWorld:
             for msg in self._down_parser.parse_buffer(down) or []:
                 kind = msg.get_type()
                 if kind == "ASV_SAMPLE":
-                    self._down_seq = max(self._down_seq, int(msg.seq))
-                if kind == "COMMAND_ACK" and msg.command == 400 and msg.result == 0:
+                    seq = int(msg.seq)
+                    self._down_seq = max(self._down_seq, seq)
+                    if self.armed_at is None and self._arm_acked and not msg.failsafe & 1:  # NOT_ARMED clear
+                        self._start_mission(seq, msg.time_us / 1e6)
+                    if seq not in self._sample_due:
+                        self._draw_due(seq, int(msg.time_us))  # before the companion can see the sample, let alone answer it
+                    if not self.failsafe_log or self.failsafe_log[-1][1] != msg.failsafe:
+                        self.failsafe_log.append((msg.time_us / 1e6, int(msg.failsafe)))
+                elif kind == "COMMAND_ACK" and msg.command == 400 and msg.result == 0:
                     self._arm_acked = True  # (the firmware may send an armed sample before this ACK: the companion skips it)
-                elif kind == "ASV_SAMPLE" and self.armed_at is None and self._arm_acked and not msg.failsafe & 1:  # NOT_ARMED clear
-                    self._start_mission(int(msg.seq), msg.time_us / 1e6)
-                if kind == "ASV_SAMPLE" and (not self.failsafe_log or self.failsafe_log[-1][1] != msg.failsafe):
-                    self.failsafe_log.append((msg.time_us / 1e6, int(msg.failsafe)))
                 elif kind == "STATUSTEXT":
                     self.statustexts.append((self.time_s, msg.text))
             try:
@@ -226,7 +236,7 @@ class LockstepWorld:
                 self._uplink.append((due, bytes(msg.get_msgbuf())))
         while self._uplink and self._uplink[0][0] <= self.time_us:
             try:
-                os.write(self._fw, self._uplink.pop(0)[1])
+                self._fw_written += os.write(self._fw, self._uplink.pop(0)[1])
             except OSError:
                 pass
 
@@ -236,17 +246,28 @@ class LockstepWorld:
         self.armed_at, self._armed_seq = t_s, seq
         self.rng = np.random.default_rng([self.seed, 2])
         self.compass_rng = np.random.default_rng([self.seed, 3])
-        if seq in self._sample_time:  # its delay was drawn from the start-up stream: draw it again from the mission's
-            f = self.faults
-            delay = max(0.0, f.latency_s + self.rng.uniform(-1.0, 1.0) * f.jitter_s)
-            self._sample_due[seq] = self._last_due = self._sample_time[seq] + int(round(delay * 1e6))
+        self.latency_rng = np.random.default_rng([self.seed, 4])
+
+    def _draw_due(self, seq: int, sample_us: int) -> None:
+        """When sample `seq`'s command reaches the firmware: latency +/- jitter after
+        the sample, never before the previous one's (a serial link keeps order).
+        A stream of its own, so the k-th sample's delay is the same however the
+        frames and the echosounder's pings interleave on this machine."""
+        f = self.faults
+        delay = max(0.0, f.latency_s + self.latency_rng.uniform(-1.0, 1.0) * f.jitter_s)
+        self._last_due = max(sample_us + int(round(delay * 1e6)), self._last_due)
+        self._sample_due[seq] = self._last_due
+        self._sample_time[seq] = sample_us
+        for old in [q for q in self._sample_due if q < seq - 64]:
+            del self._sample_due[old]
+            self._sample_time.pop(old, None)
 
     # ------------------------------------------------------------------ clock
     def _tick(self, t_us: int) -> None:
         """Relay the link, then one lockstep poll of the firmware at t_us."""
         self._relay()
         s = self.sitl
-        s._send(b"T", struct.pack("<Q", t_us))
+        s._send(b"T", struct.pack("<QQ", t_us, self._fw_written))  # the firmware reads all of it before this step
         deadline = time.monotonic() + 5.0
         while True:
             r, _, _ = select.select([s.sock], [], [], max(0.0, deadline - time.monotonic()))
@@ -278,14 +299,8 @@ class LockstepWorld:
             while self._down_seq < sample_seq and time.monotonic() < wait_until:
                 select.select([self._fw], [], [], 0.01)
                 self._relay()
-            f = self.faults
-            delay = max(0.0, f.latency_s + self.rng.uniform(-1.0, 1.0) * f.jitter_s)
-            self._last_due = max(t_us + int(round(delay * 1e6)), self._last_due)  # a serial link keeps order
-            self._sample_due[sample_seq] = self._last_due
-            self._sample_time[sample_seq] = t_us
-            for old in [q for q in self._sample_due if q < sample_seq - 64]:
-                del self._sample_due[old]
-                self._sample_time.pop(old, None)
+            if sample_seq not in self._sample_due:  # its frame never came (a second of wall time): due from its step
+                self._draw_due(sample_seq, t_us)
             self.sample_seq = sample_seq
         if command_seq > self.command_seq:
             if self.first_command_at is None:
@@ -305,8 +320,9 @@ class LockstepWorld:
         if self._gave_up_at is not None and self._commands_seen <= self._gave_up_at:
             return  # given up on: the clock runs free until the companion answers again
         t0 = time.monotonic()
+        limit = self.command_wait_s if self.first_command_at is not None else max(self.command_wait_s, self.first_command_wait_s)
         while self._commands_seen < seq and not self._stop.is_set():
-            if time.monotonic() - t0 > self.command_wait_s:
+            if time.monotonic() - t0 > limit:
                 self._gave_up_at = self._commands_seen
                 break
             r, _, _ = select.select([self._fw, self._master], [], [], 0.005)
@@ -362,8 +378,8 @@ class LockstepWorld:
                 course = (90.0 - math.degrees(math.atan2(v[1], v[0]))) % 360.0
                 for sentence in gnss_sentences(float(lat), float(lon), float(np.hypot(*v)), course, self.faults.gnss_fix):
                     s.send_gnss(sentence)
+            self._hold_for_command()  # a command due by now goes in before this step's poll, however late the companion wrote it
             self._tick(t)
-            self._hold_for_command()  # the firmware's 1 kHz io task takes it at the next step
 
     # ---------------------------------------------------------------- control
     def wait_until(self, predicate, timeout_s: float) -> bool:

@@ -90,7 +90,7 @@ def run(
         if clock == "sim":
             world = LockstepWorld(fw, one, 0, frame, start, heading, workdir / "link.pty", target_xy=target, faults=faults, seed=seed)
             link = world.link_path
-            wall_limit = 120.0 + mission_s  # simulated time runs faster than the wall clock
+            wall_limit = 120.0 + 2.0 * mission_s  # the companion stops at 2 x mission_s of wall time at the latest
         else:
             world = HilWorld(fw, one, 0, frame, start, heading, seed=seed)
             link = fw.link_path

@@ -62,7 +62,7 @@ def run_dir(tmp_path):
     return dirs[0]
 
 
-def wait_samples(tmp_path, n, timeout=20):
+def wait_samples(tmp_path, n, timeout=20, proc=None):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         try:
@@ -71,8 +71,15 @@ def wait_samples(tmp_path, n, timeout=20):
                 return rows
         except (AssertionError, FileNotFoundError):
             pass
+        if proc is not None and proc.poll() is not None:
+            break
         time.sleep(0.1)
-    raise TimeoutError(f"fewer than {n} samples logged")
+    said = ""
+    if proc is not None:  # what the companion said, so a failure here can be read
+        if proc.poll() is None:
+            proc.kill()
+        said = "; companion output:\n" + (proc.communicate(timeout=10)[0] or "")[-3000:]
+    raise TimeoutError(f"fewer than {n} samples logged within {timeout:g} s{said}")
 
 
 def finish(proc, timeout=30):
@@ -87,7 +94,7 @@ def summary(tmp_path):
 def test_handshake_command_per_sample_and_target_reached(tmp_path, boat):
     fw, world = boat
     proc = start(mission(tmp_path, fw))
-    rows = wait_samples(tmp_path, 10)
+    rows = wait_samples(tmp_path, 10, proc=proc)
     assert world.pwm != (1500, 1500) or True  # the tiny policy may command ~0 thrust
     world.move_to_xy(FRAME, 40.2, 39.9)
     out = finish(proc)
@@ -131,7 +138,7 @@ def test_handshake_command_per_sample_and_target_reached(tmp_path, boat):
 def test_each_supervisor_stop_disarms_with_its_reason(tmp_path, boat, fault, reason):
     fw, world = boat
     proc = start(mission(tmp_path, fw))
-    wait_samples(tmp_path, 8)
+    wait_samples(tmp_path, 8, proc=proc)
     if fault == "deep":
         world.depth_m = 3.5
     elif fault == "shallow":
@@ -154,7 +161,7 @@ def test_each_supervisor_stop_disarms_with_its_reason(tmp_path, boat, fault, rea
 def test_ctrl_c_stops_the_boat_before_exiting(tmp_path, boat):
     fw, world = boat
     proc = start(mission(tmp_path, fw))
-    wait_samples(tmp_path, 5)
+    wait_samples(tmp_path, 5, proc=proc)
     proc.send_signal(signal.SIGINT)
     finish(proc)
     s = summary(tmp_path)
@@ -167,7 +174,7 @@ def test_log_is_readable_after_kill_9(tmp_path, boat):
 
     fw, world = boat
     proc = start(mission(tmp_path, fw))
-    rows = wait_samples(tmp_path, 10)
+    rows = wait_samples(tmp_path, 10, proc=proc)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait(5)
     rows = (run_dir(tmp_path) / "samples.csv").read_text().splitlines()
@@ -209,9 +216,9 @@ def test_no_firmware_means_a_clear_abort(tmp_path):
 def test_serial_line_drops_and_comes_back_the_mission_resumes_and_the_log_is_whole(tmp_path, boat):
     fw, world = boat
     proc = start(mission(tmp_path, fw, on_link_loss="reconnect"))
-    before = len(wait_samples(tmp_path, 8)) - 1
+    before = len(wait_samples(tmp_path, 8, proc=proc)) - 1
     fw.proc.send_signal(signal.SIGUSR1)  # unplug; the port is back under the same path after 1 s
-    wait_samples(tmp_path, before + 12, timeout=30)
+    wait_samples(tmp_path, before + 12, timeout=30, proc=proc)
     world.move_to_xy(FRAME, 40.0, 40.0)
     finish(proc)
     s = summary(tmp_path)
@@ -226,7 +233,7 @@ def test_serial_line_drops_and_comes_back_the_mission_resumes_and_the_log_is_who
 def test_link_loss_stops_when_the_mission_says_so(tmp_path, boat):
     fw, world = boat
     proc = start(mission(tmp_path, fw, on_link_loss="stop"))
-    wait_samples(tmp_path, 6)
+    wait_samples(tmp_path, 6, proc=proc)
     fw.proc.send_signal(signal.SIGUSR1)
     finish(proc)
     s = summary(tmp_path)
@@ -242,7 +249,7 @@ def test_signed_mission_against_signing_firmware(tmp_path):
         try:
             (tmp_path / "boat.key").write_text(SIGNING_KEY.hex() + "\n")
             proc = start(mission(tmp_path, fw, signing_key="boat.key"))
-            wait_samples(tmp_path, 6)
+            wait_samples(tmp_path, 6, proc=proc)
             world.move_to_xy(FRAME, 40.0, 40.0)
             finish(proc)
             assert summary(tmp_path)["outcome"] == "success"

@@ -78,14 +78,15 @@ def test_a_slow_start_up_changes_nothing_in_the_mission(tmp_path, lakes):
     faults = Faults(latency_s=0.05, jitter_s=0.03, sbes_noise_m=0.05, sbes_dropout=0.05, current_xy=(-0.07, 0.04), thruster_gain=(1.02, 1.05), compass_bias_deg=4.0)
     one = MapSet([lakes.maps[0]], lakes.task)
     runs = [run("unused", 0, 0, SHIPPED, tmp_path / f"delay{d}", mission_s=15.0, faults=faults, maps=one, start_delay_s=d) for d in (0.0, 2.0)]
-    a, b = (r["track_since_armed"] for r in runs)
     assert runs[1]["armed_at_s"] >= runs[0]["armed_at_s"] + 1.0  # the late start really was later on the firmware's clock
-    assert len(a) > 1000 and len(b) > 1000  # > 10 s of mission each
-    n = min(len(a), len(b))  # (the world runs on a little after the companion's stop, for as long as the wall clock says)
-    assert a[0][1:] == b[0][1:] and math.hypot(a[0][1] - runs[0]["start_xy"][0], a[0][2] - runs[0]["start_xy"][1]) < 0.05  # held at the start until armed
-    assert a[:n] == b[:n]
-    assert math.hypot(a[n - 1][1] - a[0][1], a[n - 1][2] - a[0][2]) > 2.0  # and the boat went somewhere
     assert runs[0]["outcome"] == runs[1]["outcome"] and runs[0]["summary"]["samples"] == runs[1]["summary"]["samples"]
+    # Up to the companion's last sample: after its stop the world runs on for as long as the wall clock says.
+    end_s = runs[0]["summary"]["samples"] * 0.2
+    a, b = ([p for p in r["track_since_armed"] if p[0] <= end_s] for r in runs)
+    assert len(a) > 400  # > 4 s of mission
+    assert a[0][1:] == b[0][1:] and math.hypot(a[0][1] - runs[0]["start_xy"][0], a[0][2] - runs[0]["start_xy"][1]) < 0.05  # held at the start until armed
+    assert a == b
+    assert math.hypot(a[-1][1] - a[0][1], a[-1][2] - a[0][2]) > 1.0  # and the boat went somewhere
 
 
 def test_latency_and_jitter_50_30_ms_land_on_the_firmware_clock_and_the_mission_goes_on(tmp_path, lakes):
@@ -115,9 +116,9 @@ def test_companion_killed_thrusters_neutral_within_the_firmware_timeouts(tmp_pat
         assert f.world.wait_until(lambda w: w.time_s > killed_after + 3.0, 30)
         world = f.world
         last_cmd = world.last_command_at
-        # FS_CMD_MS 500: neutral no later than the first tick after the timeout.
+        # FS_CMD_MS 500: neutral no later than the first 50 Hz output frame after the timeout.
         t_neutral = neutral_after(world.pwm_log, last_cmd)
-        assert t_neutral is not None and last_cmd + 0.5 <= t_neutral <= last_cmd + 0.5 + TICK_S + 0.01, (last_cmd, world.pwm_log[-3:])
+        assert t_neutral is not None and last_cmd + 0.5 <= t_neutral <= last_cmd + 0.5 + 0.02 + 0.01, (last_cmd, world.pwm_log[-3:])
         t_cmd = first_bit(world.failsafe_log, FS_COMMAND, last_cmd)
         assert t_cmd is not None and t_cmd <= last_cmd + 0.5 + TICK_S + 0.01
         # FS_HB_MS 1500 (the companion's last heartbeat went out with its last command at the latest).

@@ -8,6 +8,7 @@ from sitl import Sitl, nmea
 
 GGA = nmea("GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,")
 TICK_US = 200_000  # LOOP_HZ = 5
+FRAME_US = 20_000  # the 50 Hz output task: failsafes are checked on every frame
 
 
 class Companion:
@@ -99,24 +100,24 @@ def test_sitl_samples_at_the_loop_rate_with_fresh_depth_from_pinged_sounder(fw, 
     assert any(d.orientation == 25 for d in gcs.of("DISTANCE_SENSOR"))  # PITCH_270
 
 
-def test_heartbeat_loss_neutral_no_later_than_one_tick_after_the_timeout(fw, gcs):
+def test_heartbeat_loss_neutral_no_later_than_one_output_frame_after_the_timeout(fw, gcs):
     get_going(fw, gcs)
     gcs.heartbeat()
     fw.advance(0.001)
     last_hb = fw.time_us
     drive(fw, gcs, 2.5, heartbeat=False)
     neutral = next(t for t, left, right in fw.pwm_log if t > last_hb and left == 1500 and right == 1500)
-    assert 1_500_000 < neutral - last_hb <= 1_500_000 + TICK_US
+    assert 1_500_000 < neutral - last_hb <= 1_500_000 + FRAME_US
     assert "Failsafe: companion heartbeat lost" in [m.text for m in gcs.of("STATUSTEXT")]
 
 
-def test_command_loss_neutral_no_later_than_one_tick_after_the_timeout(fw, gcs):
+def test_command_loss_neutral_no_later_than_one_output_frame_after_the_timeout(fw, gcs):
     get_going(fw, gcs)
     drive(fw, gcs, 0.3)
     last_cmd = max(m.time_us for m in gcs.of("ASV_SAMPLE")) + 40_000
     drive(fw, gcs, 1.5, command=False)
     neutral = next(t for t, left, right in fw.pwm_log if t > last_cmd and left == 1500)
-    assert 500_000 < neutral - last_cmd <= 500_000 + TICK_US + 10_000
+    assert 500_000 < neutral - last_cmd <= 500_000 + FRAME_US + 10_000  # the command went out 40-50 ms after its sample
     drive(fw, gcs, 1.0)
     assert fw.pwm[0] > 1500  # commands back: driving again
     texts = [m.text for m in gcs.of("STATUSTEXT")]
@@ -141,9 +142,14 @@ def test_corrupted_bytes_are_dropped_without_a_wrong_command(fw, gcs):
     steady = fw.pwm
     bad = bytearray(gcs.mod.MAVLink_asv_command_message(gcs.last_seq(), -1.0, 0.0, 1, 1).pack(gcs.mav))
     bad[12] ^= 0xFF
+    t_bad = fw.time_us
     gcs.port.write(bytes(bad) + b"\x00\xfd\xff garbage \xfe")
-    drive(fw, gcs, 0.5, surge=0.3)
-    assert fw.pwm == steady  # the corrupted "full reverse" never applied
+    # The garbage's 0xFD 0xFF opens a MAVLink2 frame of 255 payload bytes that swallows the next
+    # commands (1.6 s of them here): the firmware goes "commands stale" (neutral) until the parser
+    # finds a good frame again, as any MAVLink parser would.
+    drive(fw, gcs, 3.0, surge=0.3)
+    assert all(left >= 1500 and right >= 1500 for t, left, right in fw.pwm_log if t >= t_bad)  # the corrupted "full reverse" never applied
+    assert fw.pwm == steady  # and driving again as before
     assert fw.proc.poll() is None
 
 

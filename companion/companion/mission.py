@@ -54,8 +54,10 @@ class Timeouts:
     connect_s: float = 30.0
     """Waiting for the firmware at start (and per reconnect attempt)."""
     mission_s: float = 600.0
-    """Whole mission, counted on the firmware's clock from the first sample (and on the
-    wall clock from the start, whichever ends first)."""
+    """Whole mission, counted on the firmware's clock from the first sample. (On the wall
+    clock a mission stops at twice this at the latest: a backstop for a firmware clock that
+    runs slow, which leaves a simulated boat on simulated time -- faster or slower than the
+    wall clock, with the machine's load -- the same mission on any machine.)"""
 
 
 @dataclass(frozen=True)

@@ -132,8 +132,8 @@ class MissionRun:
     def loop(self) -> Stop:
         m = self.m
         while True:
-            if time.monotonic() - self.started > m.timeouts.mission_s:
-                return Stop("stopped", f"mission timeout ({m.timeouts.mission_s:g} s)")
+            if time.monotonic() - self.started > 2.0 * m.timeouts.mission_s:  # the firmware's clock counts (on_sample); this is a backstop
+                return Stop("stopped", f"mission timeout ({m.timeouts.mission_s:g} s; twice that on the wall clock)")
             try:
                 msgs = self._pump(0.05)
             except LinkLost as e:

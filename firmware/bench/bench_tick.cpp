@@ -1,6 +1,7 @@
 // Benchmark of one control period of the real Vehicle with realistic traffic:
 // per tick a GGA + RMC from the GNSS, one Ping distance reading, one companion
-// ASV_COMMAND and a heartbeat every 5th tick; two compass reads (10 Hz).
+// ASV_COMMAND and a heartbeat every 5th tick; two compass reads (10 Hz); the
+// 50 Hz output frames between control ticks.
 //
 //   bench_tick [ticks]                  prints heap allocations after init, sizeof(Vehicle)
 //   valgrind --tool=callgrind bench_tick --callgrind N     for N = 1000 and 2000:
@@ -110,7 +111,8 @@ void queue_traffic(FixedBuffers& hal, asv::Link& companion, uint32_t seq, bool h
 }  // namespace
 
 // One control period's work: parse what arrived, ping the sounder, run the
-// control tick (failsafes, mixer, PWM, ASV_SAMPLE) and the telemetry.
+// control tick (failsafes, mixer, PWM, ASV_SAMPLE), the telemetry, two
+// compass reads and the ten 50 Hz output frames (failsafes, slew, PWM).
 extern "C" __attribute__((noinline)) void one_tick(asv::Vehicle& v, uint64_t now) {
   v.io(now);
   v.sbes_tick(now);
@@ -118,6 +120,7 @@ extern "C" __attribute__((noinline)) void one_tick(asv::Vehicle& v, uint64_t now
   v.telemetry_tick(now);
   v.compass_tick(now);
   v.compass_tick(now + 100000);
+  for (uint64_t k = 1; k < 200000 / asv::Vehicle::kOutputPeriodUs; ++k) v.output_tick(now + k * asv::Vehicle::kOutputPeriodUs);
 }
 
 int main(int argc, char** argv) {

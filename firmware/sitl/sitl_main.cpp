@@ -11,7 +11,10 @@
 // (open it like a serial port). It survives the companion closing and
 // reopening it, as a UART would.
 // World: UDP on 127.0.0.1:--world-port. The world sends datagrams
-//   'G' + GNSS bytes,  'S' + echosounder bytes,  'T' + u64 time_us (lockstep clock),
+//   'G' + GNSS bytes,  'S' + echosounder bytes,
+//   'T' + u64 time_us [+ u64 bytes]  (lockstep clock; with the count of bytes the world has
+//         written into the companion port so far, the firmware waits for all of them
+//         before it polls at this time: what the world sent before a step is read at it),
 //   'C' + the compass's 7 register bytes (CompassParser's layout; each block is
 //         read once: a world that stops sending them is a compass gone silent)
 // and receives
@@ -97,8 +100,29 @@ class PosixHal : public asv::Hal {
   int pty() const { return pty_; }
   uint64_t now_us() override { return lockstep_ ? sim_time_us_ : monotonic_us(); }
   size_t companion_read(uint8_t* buf, size_t cap) override {
-    const ssize_t n = read(pty_, buf, cap);
-    return n > 0 ? static_cast<size_t>(n) : 0;  // EAGAIN, or EIO while nobody has the port open
+    pull_pty();
+    return drain(rx_, buf, cap);
+  }
+  // Lockstep with a byte count in 'T': before this step's poll, every byte the
+  // world has written to the port so far is in (a pty hands bytes over a little
+  // later, later still on a loaded machine; a command read one step late would
+  // move the thrusters one step late). Gives up after a second (a port that lost
+  // bytes, e.g. replugged) and counts from there.
+  void wait_for_companion_bytes() {
+    if (rx_want_ <= rx_total_) return;
+    const uint64_t deadline = monotonic_us() + 1000000;
+    while (rx_total_ < rx_want_) {
+      pull_pty();
+      if (rx_total_ >= rx_want_) break;
+      const uint64_t now = monotonic_us();
+      if (now >= deadline) {
+        fprintf(stderr, "asv_sitl: %llu companion bytes announced by the world never arrived\n", static_cast<unsigned long long>(rx_want_ - rx_total_));
+        rx_total_ = rx_want_;
+        break;
+      }
+      pollfd p{pty_, POLLIN, 0};
+      poll(&p, 1, static_cast<int>((deadline - now) / 1000 + 1));
+    }
   }
   void companion_write(const uint8_t* buf, size_t len) override {
     // A UART drops bytes nobody reads; so does a full pty.
@@ -149,6 +173,7 @@ class PosixHal : public asv::Hal {
       }
       if (buf[0] == 'T' && n >= 9) {
         memcpy(&sim_time_us_, buf + 1, 8);
+        if (n >= 17) memcpy(&rx_want_, buf + 9, 8);
         advanced = true;
       }
     }
@@ -173,6 +198,15 @@ class PosixHal : public asv::Hal {
     }
     return n;
   }
+  void pull_pty() {
+    uint8_t buf[256];
+    while (true) {
+      const ssize_t n = read(pty_, buf, sizeof buf);
+      if (n <= 0) return;  // EAGAIN, or EIO while nobody has the port open
+      if (rx_.size() < kRxCapacity) rx_.insert(rx_.end(), buf, buf + n);  // a full UART buffer drops what comes
+      rx_total_ += static_cast<uint64_t>(n);
+    }
+  }
   void to_world(const uint8_t* buf, size_t len) {
     if (have_world_) sendto(sock_, buf, len, 0, reinterpret_cast<const sockaddr*>(&world_), sizeof world_);
   }
@@ -180,7 +214,9 @@ class PosixHal : public asv::Hal {
   int sock_;
   bool lockstep_;
   uint64_t sim_time_us_ = 1;
-  std::deque<uint8_t> gnss_, sbes_;
+  std::deque<uint8_t> gnss_, sbes_, rx_;
+  static constexpr size_t kRxCapacity = 8192;
+  uint64_t rx_total_ = 0, rx_want_ = 0;  // companion bytes read from the pty; announced by the world
   uint8_t compass_[asv::CompassParser::kRegisterBytes] = {};
   bool compass_new_ = false;
   sockaddr_in world_{};
@@ -319,6 +355,7 @@ int main(int argc, char** argv) {
     const bool advanced = hal.receive_world();
     if (lockstep) {
       if (advanced) {
+        hal.wait_for_companion_bytes();
         vehicle.poll();
         hal.ack_time(vehicle.sample_seq(), vehicle.command_seq());
       }

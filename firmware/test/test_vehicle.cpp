@@ -206,18 +206,26 @@ TEST_F(Boat, ArmingIsDeniedWithReasonsUntilCompanionAndSensorsAreThere) {
   EXPECT_TRUE(fw.armed());
 }
 
-TEST_F(Boat, CommandDrivesThrustersOnTheNextTickAndLatencyIsMeasured) {
+TEST_F(Boat, CommandDrivesThrustersOnArrivalAtTheSlewLimitAndLatencyIsMeasured) {
   get_going();
   keep_alive(1000, 0.6f);
-  EXPECT_GT(hal.pwm_left, 1500);
+  const uint16_t cruising = hal.pwm_left;
+  EXPECT_EQ(cruising, static_cast<uint16_t>(lroundf(thrust_to_pwm(0.6f, ThrustConfig{}))));
   EXPECT_EQ(hal.pwm_left, hal.pwm_right);
-  // Answer the next sample exactly 37 ms after it was produced.
+  // Answer the next sample exactly 37 ms after it was produced, slower.
   const size_t before = samples().size();
   while (samples().size() == before) run_ms(1);
   const uint32_t seq = samples().back().seq;
   run_ms(36);
-  command(seq, 0.6f, 0.0f);
+  command(seq, 0.2f, 0.0f);
   run_ms(1);
+  // Applied on arrival (the next control tick is 163 ms away), one slew step of at most 20 ms.
+  EXPECT_LT(hal.pwm_left, cruising);
+  EXPECT_GE(hal.pwm_left, static_cast<uint16_t>(lroundf(thrust_to_pwm(0.6f - 4.0f * 0.021f, ThrustConfig{}))));
+  // 0.4 of thrust at 4 per second: there after 100 ms, still before the next tick.
+  run_ms(110);
+  EXPECT_EQ(samples().back().seq, seq);
+  EXPECT_EQ(hal.pwm_left, static_cast<uint16_t>(lroundf(thrust_to_pwm(0.2f, ThrustConfig{}))));
   while (samples().back().seq == seq) run_ms(1);
   EXPECT_EQ(samples().back().failsafe, 0);
   EXPECT_NEAR(samples().back().command_latency_us, 37000.0, 1000.0);
@@ -248,7 +256,7 @@ static uint64_t neutral_after_dropping(QueueHal& hal, std::function<void(bool hb
   return 0;
 }
 
-TEST_F(Boat, HeartbeatLossStopsThrustersWithinOneTickOfTheTimeout) {
+TEST_F(Boat, HeartbeatLossStopsThrustersWithinOneOutputFrameOfTheTimeout) {
   get_going();
   keep_alive(1000, 1.0f);
   ASSERT_GT(hal.pwm_left, 1500);
@@ -265,9 +273,10 @@ TEST_F(Boat, HeartbeatLossStopsThrustersWithinOneTickOfTheTimeout) {
       },
       true, false, &last_hb);
   ASSERT_NE(neutral, 0u);
-  const uint64_t timeout = 1500000, tick = 200000;
+  const uint64_t timeout = 1500000, frame = Vehicle::kOutputPeriodUs;
   EXPECT_GT(neutral - last_hb, timeout - 2000);
-  EXPECT_LE(neutral - last_hb, timeout + tick + 10000);
+  EXPECT_LE(neutral - last_hb, timeout + frame + 10000);  // checked at 50 Hz, not at the 5 Hz control tick
+  run_ms(200);  // the next sample says why
   auto t = texts();
   EXPECT_NE(std::find(t.begin(), t.end(), "Failsafe: companion heartbeat lost"), t.end());
   EXPECT_TRUE(samples().back().failsafe & kFsHeartbeatLost);
@@ -285,8 +294,8 @@ TEST_F(Boat, StaleCommandsStopThrustersAndFreshOnesResume) {
     if (hal.pwm_left == 1500) neutral_at = hal.t;
   }
   ASSERT_NE(neutral_at, 0u);
-  // the last command arrived <= 100 ms before `stop`; timeout 0.5 s; one tick is 0.2 s
-  EXPECT_LE(neutral_at - stop, 500000u + 200000u);
+  // the last command arrived <= 100 ms before `stop`; timeout 0.5 s; checked every 20 ms output frame
+  EXPECT_LE(neutral_at - stop, 500000u + Vehicle::kOutputPeriodUs + 10000u);
   keep_alive(1000, 1.0f);
   EXPECT_GT(hal.pwm_left, 1500);
   auto t = texts();

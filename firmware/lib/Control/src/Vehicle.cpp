@@ -33,6 +33,7 @@ void run_control(void* v, uint64_t now) { static_cast<Vehicle*>(v)->control_tick
 void run_sbes(void* v, uint64_t now) { static_cast<Vehicle*>(v)->sbes_tick(now); }
 void run_telemetry(void* v, uint64_t now) { static_cast<Vehicle*>(v)->telemetry_tick(now); }
 void run_compass(void* v, uint64_t now) { static_cast<Vehicle*>(v)->compass_tick(now); }
+void run_output(void* v, uint64_t now) { static_cast<Vehicle*>(v)->output_tick(now); }
 
 const char* failsafe_name(uint16_t bit) {
   switch (bit) {
@@ -57,8 +58,9 @@ Vehicle::Vehicle(Hal& hal, ParamStore& store)
              {"control", 200000, 2000, &run_control, this, 0, 0, 0, 0, false},
              {"sbes", 100000, 200, &run_sbes, this, 0, 0, 0, 0, false},
              {"telemetry", 200000, 2000, &run_telemetry, this, 0, 0, 0, 0, false},
-             {"compass", 100000, 500, &run_compass, this, 0, 0, 0, 0, false}},
-      scheduler_(tasks_, 5, &hal_clock, &hal) {}
+             {"compass", 100000, 500, &run_compass, this, 0, 0, 0, 0, false},
+             {"output", kOutputPeriodUs, 500, &run_output, this, 0, 0, 0, 0, false}},
+      scheduler_(tasks_, kTaskCount, &hal_clock, &hal) {}
 
 void Vehicle::init() {
   params_.load();
@@ -135,8 +137,7 @@ void Vehicle::sbes_tick(uint64_t now_us) {
   hal_.sbes_write(req, n);
 }
 
-void Vehicle::control_tick(uint64_t now_us) {
-  fs_.on_tick_overrun(tasks_[1].last_overran);
+void Vehicle::drive(uint64_t now_us) {
   const uint16_t before = failsafe_;
   failsafe_ = fs_.evaluate(now_us, armed_);
   if (failsafe_ != before) report_failsafe_change(before, failsafe_);
@@ -150,6 +151,20 @@ void Vehicle::control_tick(uint64_t now_us) {
     }
   }
   hal_.set_pwm(pwm_.left_us, pwm_.right_us);
+}
+
+void Vehicle::output_tick(uint64_t now_us) {
+  // Between control ticks only a slew under way, a failsafe or a motor test changes the pulses.
+  if (thrusters_.settled() && test_motor_ == 0 && fs_.evaluate(now_us, armed_) == failsafe_) {
+    thrusters_.hold(now_us);
+    return;
+  }
+  drive(now_us);
+}
+
+void Vehicle::control_tick(uint64_t now_us) {
+  fs_.on_tick_overrun(tasks_[1].last_overran);
+  drive(now_us);
 
   seq_++;
   sample_time_[seq_ % kSampleHistory] = now_us;
@@ -216,6 +231,7 @@ void Vehicle::handle(const mavlink_message_t& msg, uint64_t now_us) {
       cmd_yaw_ = c.yaw_rate;
       command_seq_ = c.sample_seq;
       fs_.on_command(now_us);
+      drive(now_us);  // on arrival, not at the next control tick: the link delay is all the boat waits
       break;
     }
     case MAVLINK_MSG_ID_COMMAND_LONG:

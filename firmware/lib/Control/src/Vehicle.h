@@ -1,6 +1,8 @@
 // The boat's firmware logic: sensors -> one ASV_SAMPLE per control tick,
-// ASV_COMMAND -> mixer -> PWM on the same tick, failsafes, arming, parameters,
-// and the standard messages a GCS needs. All time comes in as now_us.
+// ASV_COMMAND -> mixer -> PWM as soon as it arrives, then towards it at the
+// slew limit on a 50 Hz output task (the ESC frame rate); failsafes evaluated
+// at every output change, arming, parameters, and the standard messages a GCS
+// needs. All time comes in as now_us.
 #pragma once
 #include <stddef.h>
 #include <stdint.h>
@@ -44,6 +46,8 @@ class Vehicle {
   static constexpr uint8_t kSystemId = 1;
   static constexpr uint8_t kComponentId = 1;  // MAV_COMP_ID_AUTOPILOT1
   static constexpr size_t kSampleHistory = 16;
+  static constexpr uint32_t kOutputPeriodUs = 20000;  // 50 Hz, one ESC frame
+  static constexpr size_t kTaskCount = 6;
 
   Vehicle(Hal& hal, ParamStore& store);
   // Load parameters and apply them; call once at boot.
@@ -57,6 +61,7 @@ class Vehicle {
   void sbes_tick(uint64_t now_us);
   void telemetry_tick(uint64_t now_us);
   void compass_tick(uint64_t now_us);
+  void output_tick(uint64_t now_us);
 
   bool armed() const { return armed_; }
   uint16_t failsafe() const { return failsafe_; }
@@ -71,6 +76,8 @@ class Vehicle {
 
  private:
   void apply_params();
+  // Failsafes now, then the thrusters towards the command (or neutral) and out to the ESCs.
+  void drive(uint64_t now_us);
   void handle(const mavlink_message_t& msg, uint64_t now_us);
   void handle_command_long(const mavlink_message_t& msg);
   void send_param(size_t i);
@@ -90,7 +97,7 @@ class Vehicle {
   CompassParser compass_;
   SbesSchedule sbes_schedule_;
   Link link_;
-  Task tasks_[5];
+  Task tasks_[kTaskCount];
   Scheduler scheduler_;
 
   bool armed_ = false;

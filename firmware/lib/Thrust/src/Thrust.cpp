@@ -51,11 +51,13 @@ PwmPair Thrusters::update(uint64_t now_us, float u, float w, bool drive) {
   last_us_ = now_us;
   if (!drive) {
     left_ = right_ = 0.0f;
+    settled_ = true;
   } else {
     float l, r;
     mix(u, w, *cfg_, &l, &r);
     left_ = slew(left_, l, dt_s);
     right_ = slew(right_, r, dt_s);
+    settled_ = left_ == l && right_ == r;
   }
   // Round half away from zero: the PWM peripheral takes whole microseconds.
   return PwmPair{static_cast<uint16_t>(lroundf(thrust_to_pwm(left_, *cfg_))), static_cast<uint16_t>(lroundf(thrust_to_pwm(right_, *cfg_)))};

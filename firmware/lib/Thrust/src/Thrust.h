@@ -31,6 +31,10 @@ class Thrusters {
   explicit Thrusters(const ThrustConfig& cfg) : cfg_(&cfg) {}
   // `drive`: armed and no failsafe. Otherwise the output is neutral at once.
   PwmPair update(uint64_t now_us, float u, float w, bool drive);
+  // The last update reached what it was asked for: until the inputs change, another gives the same pulses.
+  bool settled() const { return settled_; }
+  // Time passes with nothing to move (the slew of the next change counts from here).
+  void hold(uint64_t now_us) { last_us_ = now_us; }
   float left() const { return left_; }
   float right() const { return right_; }
 
@@ -40,6 +44,7 @@ class Thrusters {
   float left_ = 0.0f;
   float right_ = 0.0f;
   uint64_t last_us_ = 0;
+  bool settled_ = false;
 };
 
 }  // namespace asv
