@@ -46,7 +46,7 @@ def pick_episode(maps: MapSet, map_index: int, seed: int, max_geodesic_m: float 
     raise ValueError("no episode short enough")
 
 
-def mission_yaml(link_path: Path, target, one: MapSet, policy: Path, mission_s: float, extra: str = "") -> str:
+def mission_yaml(link_path: Path, target, one: MapSet, policy: Path, mission_s: float, extra: str = "", sample_s: float = 1.0) -> str:
     w_m, h_m = one.extent_m
     return textwrap.dedent(
         f"""
@@ -59,7 +59,7 @@ def mission_yaml(link_path: Path, target, one: MapSet, policy: Path, mission_s: 
         area: {{width_m: {w_m}, height_m: {h_m}}}
         policy: {Path(policy).resolve()}
         log_dir: runs
-        timeouts: {{connect_s: 15, mission_s: {mission_s}}}
+        timeouts: {{connect_s: 15, mission_s: {mission_s}, sample_s: {sample_s}}}
         """
     ) + extra
 
@@ -76,15 +76,19 @@ def run(
     faults: Faults | None = None,
     maps: MapSet | None = None,
     start_delay_s: float = 0.0,
+    fw_params: dict[str, float] | None = None,
 ) -> dict:
     """One mission; clock "sim" (lockstep world, simulated time) or "real" (wall clock).
     `start_delay_s`: wall time between the firmware's start and the companion's
-    (a slow machine's start-up, which the lockstep world keeps out of the mission)."""
+    (a slow machine's start-up, which the lockstep world keeps out of the mission).
+    `fw_params`: firmware parameters stored before it boots (e.g. {"SLEW": 0})."""
     if maps is None:
         maps = MapSet.from_dir(maps_dir, limit=map_index + 1)
     one, start, target, heading, geodesic = pick_episode(maps, map_index, seed, max_geodesic_m)
     frame = LocalFrame(*ORIGIN)
     workdir.mkdir(parents=True, exist_ok=True)
+    if fw_params:
+        (workdir / "params.txt").write_text("".join(f"{k} {float(v)!r}\n" for k, v in fw_params.items()))
     t0 = time.monotonic()
     with Sitl(workdir, lockstep=clock == "sim") as fw:
         if clock == "sim":
@@ -97,7 +101,9 @@ def run(
             wall_limit = mission_s + 60
         try:
             mission = workdir / "lake.yaml"
-            mission.write_text(mission_yaml(link, target, one, policy, mission_s))
+            # On simulated time a pause between samples on the wall clock is the machine's (a loaded
+            # CI runner), not the link's: the companion's link-loss check (sample_s, wall clock) waits longer.
+            mission.write_text(mission_yaml(link, target, one, policy, mission_s, sample_s=10.0 if clock == "sim" else 1.0))
             time.sleep(start_delay_s)
             proc = subprocess.run([sys.executable, "-m", "companion", "run", "--mission", str(mission)], capture_output=True, text=True, timeout=wall_limit)
         finally:

@@ -20,6 +20,7 @@ import argparse
 import dataclasses
 import math
 import json
+import re
 import sys
 import tempfile
 import time
@@ -39,15 +40,18 @@ from training.world import SUCCESS, BoatWorld  # noqa: E402
 MISSION_S = 80.0  # the simulator's timeout: 400 steps of 0.2 s
 
 
-def simulate(policy: OnnxPolicy, one: MapSet, seed: int, randomization: str | None = None) -> tuple[bool, Faults]:
+def simulate(policy: OnnxPolicy, one: MapSet, seed: int, randomization: str | None = None, slew_per_s: float | None = None) -> tuple[bool, Faults]:
     """The simulator's outcome for the episode `pick_episode(one, 0, seed)` draws,
     and that episode's deployment effects as faults for the loop to inject (the
     same current, thruster gains and echosounder noise; latency and dropouts
-    with the same distribution)."""
+    with the same distribution). `slew_per_s`: the simulator's thruster slew
+    limit (the firmware's SLEW), None: as in the policy's world config."""
     cfg = dict(policy.world_config or {})
     cfg.update({"maps_dir": "unused", "max_maps": None})
     if randomization:
         cfg["randomization"] = randomization  # "deployment": what the boat sees, whatever the policy trained in
+    if slew_per_s is not None:
+        cfg["mixer"] = dict(cfg.get("mixer") or {}, slew_per_s=float(slew_per_s))
     _, start, target, heading, _ = pick_episode(one, 0, seed)
     w = BoatWorld(1, cfg, seed=seed, maps=one)
     w.reset()
@@ -96,19 +100,33 @@ def mcnemar_p(sim: list[bool], hil: list[bool]) -> float:
     return min(1.0, 2 * tail)
 
 
-def soak(policy_path: Path, maps: MapSet, missions: int, clock: str = "sim", log=print, randomization: str | None = "deployment") -> dict:
+def soak(
+    policy_path: Path,
+    maps: MapSet,
+    missions: int,
+    clock: str = "sim",
+    log=print,
+    randomization: str | None = "deployment",
+    fw_params: dict[str, float] | None = None,
+    sim_slew: str = "policy",
+) -> dict:
     """Both sides with the deployment effects on (randomization "deployment", the
     default: the loop always has the boat's view of heading), or with the
-    policy's own training world (None)."""
+    policy's own training world (None). `sim_slew` "firmware": the simulator
+    limits the thrusters' slew as the firmware does (its SLEW, from `fw_params`
+    or the firmware's default); "policy": as the policy's world config says."""
+    slew = None
+    if sim_slew == "firmware":
+        slew = float((fw_params or {}).get("SLEW", firmware_params()["SLEW"]))
     policy = OnnxPolicy(policy_path)
     rows = []
     t0 = time.monotonic()
     for k in range(missions):
         mi = k % maps.n_maps
         one = MapSet([maps.maps[mi]], maps.task)
-        sim_ok, faults = simulate(policy, one, seed=k, randomization=randomization)
+        sim_ok, faults = simulate(policy, one, seed=k, randomization=randomization, slew_per_s=slew)
         with tempfile.TemporaryDirectory() as d:
-            hil = run("unused", 0, k, Path(policy_path), Path(d), mission_s=MISSION_S, clock=clock, faults=faults, maps=one)
+            hil = run("unused", 0, k, Path(policy_path), Path(d), mission_s=MISSION_S, clock=clock, faults=faults, maps=one, fw_params=fw_params)
         # Success in the loop: the companion reached the target and the world saw no unsafe water first.
         hil_ok = hil["outcome"] == "success" and hil.get("world_outcome", "success") == "success"
         rows.append(
@@ -136,6 +154,8 @@ def soak(policy_path: Path, maps: MapSet, missions: int, clock: str = "sim", log
         "policy": str(policy_path),
         "clock": clock,
         "randomization": _randomization(policy, randomization),
+        "firmware_params": dict(fw_params or {}),
+        "sim_slew_per_s": slew if slew is not None else ((policy.world_config or {}).get("mixer") or {}).get("slew_per_s", 0.0),
         "sim_success_rate": sim,
         "hil_success_rate": hil,
         "gap_points": round(100 * (sim - hil), 1),
@@ -148,6 +168,18 @@ def soak(policy_path: Path, maps: MapSet, missions: int, clock: str = "sim", log
     }
 
 
+def firmware_params() -> dict[str, float]:
+    """The parameter table's names and defaults, read from the firmware source (the one definition)."""
+    src = (HERE.parent / "firmware" / "lib" / "Control" / "src" / "Vehicle.cpp").read_text()
+    table = src[src.index("kParamDefs[kParamCount] = {") :]
+    rows = re.findall(r'\{"([A-Z_]+)",\s*([-0-9.e]+)f,\s*([-0-9.e]+)f,\s*([-0-9.e]+)f\}', table[: table.index("};")])
+    return {name: float(default) for name, _lo, _hi, default in rows}
+
+
+def firmware_param_names() -> list[str]:
+    return list(firmware_params())
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--policy", default="models/default.onnx")
@@ -155,9 +187,37 @@ def main(argv=None) -> int:
     p.add_argument("--missions", type=int, default=20)
     p.add_argument("--clock", choices=("sim", "real"), default="sim")
     p.add_argument("--randomization", choices=("deployment", "policy"), default="deployment", help="the simulator side: the deployment world (default) or the policy's training world")
+    p.add_argument("--fw-param", action="append", default=[], metavar="NAME=VALUE", help="a firmware parameter for every mission (e.g. SLEW=0); repeatable")
+    p.add_argument(
+        "--sim-slew",
+        choices=("policy", "firmware"),
+        default="policy",
+        help="the simulator side's thruster slew limit: as the policy's world config (default), or the firmware's SLEW",
+    )
     p.add_argument("--json")
     a = p.parse_args(argv)
-    res = soak(Path(a.policy), MapSet.from_dir(a.maps), a.missions, a.clock, randomization=None if a.randomization == "policy" else "deployment")
+    fw_params = {}
+    for item in a.fw_param:
+        name, sep, value = item.partition("=")
+        try:
+            fw_params[name.strip().upper()] = float(value)
+        except ValueError:
+            sep = ""
+        if not sep or not name.strip():
+            p.error(f"--fw-param {item!r}: expected NAME=VALUE with a number, e.g. SLEW=0")
+    known = firmware_param_names()
+    for name in fw_params:
+        if name not in known:
+            p.error(f"--fw-param {name}: the firmware has no such parameter (it has {', '.join(known)})")
+    res = soak(
+        Path(a.policy),
+        MapSet.from_dir(a.maps),
+        a.missions,
+        a.clock,
+        randomization=None if a.randomization == "policy" else "deployment",
+        fw_params=fw_params,
+        sim_slew=a.sim_slew,
+    )
     print(json.dumps({k: v for k, v in res.items() if k != "rows"}, indent=2))
     if a.json:
         Path(a.json).parent.mkdir(parents=True, exist_ok=True)

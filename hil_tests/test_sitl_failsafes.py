@@ -179,3 +179,26 @@ def test_signing_on_the_sitl_rejects_unsigned_and_accepts_signed(tmp_path):
         drive(fw, signed, 0.5, command=False)
         assert signed.of("COMMAND_ACK") and signed.of("COMMAND_ACK")[-1].result == 0
         port.close()
+
+
+def test_parameters_stored_before_boot_are_in_force_and_the_soak_knows_every_name_and_default(tmp_path):
+    """What `soak.py --fw-param SLEW=0` does (mission.run writes params.txt before the SITL
+    boots), and the names soak.py checks --fw-param against are the firmware's own."""
+    from soak import firmware_params
+
+    (tmp_path / "params.txt").write_text("SLEW 0.0\nFS_CMD_MS 800.0\n")
+    with Sitl(tmp_path) as s:
+        port = s.open_companion()
+        gcs = Companion(port)
+        try:
+            gcs.send(gcs.mod.MAVLink_param_request_list_message(1, 1))
+            for _ in range(50):
+                s.advance(0.01)
+                gcs.poll()
+            values = {m.param_id: m.param_value for m in gcs.of("PARAM_VALUE")}
+        finally:
+            port.close()
+    assert values["SLEW"] == 0.0 and values["FS_CMD_MS"] == 800.0
+    defaults = firmware_params()  # what soak.py reads from the firmware source: the names and the defaults in force
+    assert {k: v for k, v in values.items() if k not in ("SLEW", "FS_CMD_MS")} == {k: v for k, v in defaults.items() if k not in ("SLEW", "FS_CMD_MS")}
+    assert sorted(values) == sorted(defaults)

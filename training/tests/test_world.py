@@ -146,6 +146,35 @@ def test_command_latency_delays_the_thrust(strip_maps):
     assert 0 < slow.state.u[0] < 0.5 * fast.state.u[0]
 
 
+def test_the_firmware_slew_limit_ramps_the_thrust_and_off_changes_nothing(strip_maps):
+    """mixer.slew_per_s as the firmware's SLEW: full thrust from rest takes 1/slew
+    seconds (at 4 per s, 0.25 s: longer than the first 0.2 s step), a reversal twice
+    that; 0 is the unlimited world, bit for bit."""
+    worlds = {s: BoatWorld(1, {"variant": "no_gp", "mixer": {"slew_per_s": s}}, seed=0, maps=strip_maps) for s in (0.0, 4.0, 1.0)}
+    for w in worlds.values():
+        w.reset()
+        place(w, (20.0, 8.0), 0.0, target=(35.0, 8.0))
+    fractions = {s: [] for s in worlds}
+    for k in range(8):
+        a = np.array([[1.0, 0.0]]) if k < 4 else np.array([[-1.0, 0.0]])
+        for s, w in worlds.items():
+            w.step(a, auto_reset=False)
+            fractions[s].append(w.applied_frac[0, 0])
+    # 4 per s, 50 ms substeps: 0.2 per substep, full forward within the first step; reverse takes two steps.
+    assert fractions[4.0][0] == pytest.approx(0.8) and fractions[4.0][1:4] == pytest.approx([1.0] * 3)
+    assert fractions[4.0][4] == pytest.approx(0.2) and fractions[4.0][5] == pytest.approx(-0.6) and fractions[4.0][6] == pytest.approx(-1.0)
+    assert fractions[1.0][:4] == pytest.approx([0.2, 0.4, 0.6, 0.8])
+    assert worlds[1.0].state.x[0] < worlds[4.0].state.x[0]  # the slower ramp got the boat less far before the reversal
+    plain = BoatWorld(1, {"variant": "no_gp"}, seed=0, maps=strip_maps)
+    plain.reset()
+    place(plain, (20.0, 8.0), 0.0, target=(35.0, 8.0))
+    for k in range(8):
+        plain.step(np.array([[1.0, 0.0]]) if k < 4 else np.array([[-1.0, 0.0]]), auto_reset=False)
+    assert plain.state.x[0] == worlds[0.0].state.x[0] and plain.state.u[0] == worlds[0.0].state.u[0]
+    with pytest.raises(ValueError, match="slew_per_s"):
+        BoatWorld(1, {"mixer": {"slew_per_s": -1.0}}, seed=0, maps=strip_maps)
+
+
 def test_gnss_heading_observes_the_course_over_ground_like_the_pilot(strip_maps):
     from companion.observation import target_range_bearing
 

@@ -151,6 +151,8 @@ class WorldConfig:
             raise ValueError("dt_s must be > 0, substeps >= 1, max_steps >= 1")
         if not 0 < self.goal_radius_m:
             raise ValueError("goal_radius_m must be > 0")
+        if not self.mixer.slew_per_s >= 0:
+            raise ValueError("mixer.slew_per_s must be >= 0 (0: no slew limit)")
 
     @classmethod
     def from_any(cls, config: "WorldConfig | Mapping[str, Any] | str | Path | None") -> "WorldConfig":

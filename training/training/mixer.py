@@ -27,6 +27,10 @@ class MixerConfig:
     pwm_max_us: float = 1900.0
     pwm_deadband_us: float = 25.0
     """ESCs ignore pulses within this of neutral; non-zero thrust starts past it."""
+    slew_per_s: float = 0.0
+    """Largest change of a thrust fraction per second, as the firmware's `SLEW`
+    parameter applies it (4 by default on the boat); 0: none. The simulator steps
+    it per substep; the firmware per 20 ms output frame."""
 
 
 def sanitize(a: np.ndarray) -> np.ndarray:

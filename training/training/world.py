@@ -130,6 +130,8 @@ class BoatWorld:
         self.steps = np.zeros(n, dtype=np.int64)
         self.prev_action = np.zeros((n, 2))
         self.applied_cmd = np.zeros((n, 2))  # thrust commands (N) now at the thrusters
+        self.applied_frac = np.zeros((n, 2))  # with a slew limit: the thrust fractions the ESCs now get
+        self.target_frac = np.zeros((n, 2))  # ... and the last command's, which they move towards
         self.depth_reading = np.zeros(n)  # last valid echosounder reading (m)
         self.geodesic = np.zeros(n)
         self.current_xy = np.zeros((n, 2))
@@ -243,6 +245,8 @@ class BoatWorld:
         self.steps[idx] = 0
         self.prev_action[idx] = 0.0
         self.applied_cmd[idx] = 0.0
+        self.applied_frac[idx] = 0.0
+        self.target_frac[idx] = 0.0
         self.episodes[idx] += 1
         xy = s.xy()
         true_depth = ms.depth_at(self.map_index, xy)
@@ -343,9 +347,17 @@ class BoatWorld:
         left_map = np.zeros(n, dtype=bool)
         w_m, h_m = ms.extent_m
         current = self.current_xy if rz.current_max_mps > 0 else None
+        slew = cfg.mixer.slew_per_s * dts
+        new_frac = np.stack([left, right], axis=1)
         for k in range(cfg.substeps):
             use_new = (k * dts) >= delay - 1e-12
-            cmd = np.where(use_new[:, None], new_cmd, self.applied_cmd)
+            if slew > 0:  # the firmware moves the ESCs towards the command at SLEW per second
+                target = np.where(use_new[:, None], new_frac, self.target_frac)
+                self.applied_frac += np.clip(target - self.applied_frac, -slew, slew)
+                f = self.applied_frac
+                cmd = np.stack([thrust_newtons(f[:, 0], cfg.boat, self.thruster_gain[:, 0]), thrust_newtons(f[:, 1], cfg.boat, self.thruster_gain[:, 1])], axis=1)
+            else:
+                cmd = np.where(use_new[:, None], new_cmd, self.applied_cmd)
             substep(s, cmd[:, 0], cmd[:, 1], dts, cfg.boat, current)
             xy = s.xy()
             positions.append(xy)
@@ -356,6 +368,7 @@ class BoatWorld:
             unsafe |= ~off & ((d > cfg.task.depth_limit_m) | (d < cfg.task.shore_depth_m))
             left_map |= off
         self.applied_cmd = new_cmd
+        self.target_frac = new_frac
         self.steps = t = t + 1
         xy = positions[-1]
 
