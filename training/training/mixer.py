@@ -115,7 +115,7 @@ def make_cases(cfg: MixerConfig = MixerConfig()) -> dict:
     return {
         "description": "Differential-thrust mixer cases shared by training/training/mixer.py and firmware lib/Thrust. "
         "Regenerate with `python -m training mixer-cases`; both test suites read this file.",
-        "config": asdict(cfg),
+        "config": {k: v for k, v in asdict(cfg).items() if k != "slew_per_s"},  # the slew acts over time: not a case of this table
         "tolerance": {"fraction": 1e-6, "pwm_us": 0.5},
         "cases": cases,
     }
