@@ -85,6 +85,26 @@ def _randomization(policy: OnnxPolicy, randomization: str | None) -> dict:
     return dataclasses.asdict(WorldConfig.from_any(cfg).randomization)
 
 
+def loop_end(row: dict) -> str:
+    """How a loop mission ended, in the few kinds that explain a gap."""
+    reason, world = row["hil_reason"], row.get("world_outcome")
+    if row["hil_success"]:
+        return "success"
+    if "beyond the limit" in reason or "too shallow" in reason:
+        # The companion's supervisor stops on an echosounder reading; the world judges the true depth.
+        return "depth break" if world == "depth_break" else "supervisor stop on a reading (true depth still safe)"
+    if "mission timeout" in reason:
+        return "mission timeout"
+    return reason
+
+
+def loop_ends(rows: list[dict]) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for r in rows:
+        out[loop_end(r)] = out.get(loop_end(r), 0) + 1
+    return dict(sorted(out.items(), key=lambda kv: -kv[1]))
+
+
 def mcnemar_p(sim: list[bool], hil: list[bool]) -> float:
     """Exact two-sided McNemar test on paired outcomes: how likely discordant
     pairs at least this one-sided are if the loop and the simulator succeed
@@ -162,6 +182,7 @@ def soak(
         "same_outcome_rate": agree,
         "sim_only_successes": sum(1 for r in rows if r["sim_success"] and not r["hil_success"]),
         "loop_only_successes": sum(1 for r in rows if r["hil_success"] and not r["sim_success"]),
+        "sim_only_loop_ends": loop_ends([r for r in rows if r["sim_success"] and not r["hil_success"]]),
         "mcnemar_p": round(mcnemar_p([r["sim_success"] for r in rows], [r["hil_success"] for r in rows]), 4),
         "wall_s": round(time.monotonic() - t0, 1),
         "rows": rows,
