@@ -40,12 +40,17 @@ from training.world import SUCCESS, BoatWorld  # noqa: E402
 MISSION_S = 80.0  # the simulator's timeout: 400 steps of 0.2 s
 
 
-def simulate(policy: OnnxPolicy, one: MapSet, seed: int, randomization: str | None = None, slew_per_s: float | None = None) -> tuple[bool, Faults]:
+def simulate(
+    policy: OnnxPolicy, one: MapSet, seed: int, randomization: str | None = None, slew_per_s: float | None = None, supervisor: bool = False
+) -> tuple[bool, Faults]:
     """The simulator's outcome for the episode `pick_episode(one, 0, seed)` draws,
     and that episode's deployment effects as faults for the loop to inject (the
     same current, thruster gains and echosounder noise; latency and dropouts
     with the same distribution). `slew_per_s`: the simulator's thruster slew
-    limit (the firmware's SLEW), None: as in the policy's world config."""
+    limit (the firmware's SLEW), None: as in the policy's world config.
+    `supervisor`: an echosounder reading beyond the depth limits ends the
+    episode as a failure, as the companion's supervisor stops the boat on one
+    (the simulator otherwise judges only the true depth under the boat)."""
     cfg = dict(policy.world_config or {})
     cfg.update({"maps_dir": "unused", "max_maps": None})
     if randomization:
@@ -70,8 +75,17 @@ def simulate(policy: OnnxPolicy, one: MapSet, seed: int, randomization: str | No
         compass_noise_deg=rz.compass_noise_deg,
         compass_bias_deg=-math.degrees(float(w.compass_bias[0])),
     )
+    task = one.task
+
+    def reading_out_of_limits() -> bool:  # the last valid reading; a dropout keeps the old, already checked, one
+        return supervisor and not (task.shore_depth_m <= w.depth_reading[0] <= task.depth_limit_m)
+
+    if reading_out_of_limits():
+        return False, faults
     for _ in range(w.cfg.max_steps):
         r = w.step(policy(w.obs), auto_reset=False)
+        if reading_out_of_limits():
+            return False, faults  # the companion checks the reading before the target
         if r.terminated[0] or r.truncated[0]:
             return bool(r.outcome[0] == SUCCESS), faults
     return False, faults
@@ -129,12 +143,19 @@ def soak(
     randomization: str | None = "deployment",
     fw_params: dict[str, float] | None = None,
     sim_slew: str = "policy",
+    sim_supervisor: bool = False,
+    reuse_loop: dict | None = None,
 ) -> dict:
     """Both sides with the deployment effects on (randomization "deployment", the
     default: the loop always has the boat's view of heading), or with the
     policy's own training world (None). `sim_slew` "firmware": the simulator
     limits the thrusters' slew as the firmware does (its SLEW, from `fw_params`
-    or the firmware's default); "policy": as the policy's world config says."""
+    or the firmware's default); "policy": as the policy's world config says.
+    `sim_supervisor`: the simulator also stops on a reading beyond the limits.
+    `reuse_loop`: an earlier result of the same policy, missions and firmware
+    parameters: its loop outcomes are taken (the loop does not depend on the
+    simulator's options; each mission's effects come from the same episode
+    draws) and only the simulator side runs -- seconds instead of minutes."""
     slew = None
     if sim_slew == "firmware":
         slew = float((fw_params or {}).get("SLEW", firmware_params()["SLEW"]))
@@ -144,7 +165,12 @@ def soak(
     for k in range(missions):
         mi = k % maps.n_maps
         one = MapSet([maps.maps[mi]], maps.task)
-        sim_ok, faults = simulate(policy, one, seed=k, randomization=randomization, slew_per_s=slew)
+        sim_ok, faults = simulate(policy, one, seed=k, randomization=randomization, slew_per_s=slew, supervisor=sim_supervisor)
+        if reuse_loop is not None:
+            old = reuse_loop["rows"][k]
+            assert old["mission"] == k and old["lake"] == one.names[0], (old["mission"], old["lake"], k, one.names[0])
+            rows.append(dict(old, sim_success=sim_ok))
+            continue
         with tempfile.TemporaryDirectory() as d:
             hil = run("unused", 0, k, Path(policy_path), Path(d), mission_s=MISSION_S, clock=clock, faults=faults, maps=one, fw_params=fw_params)
         # Success in the loop: the companion reached the target and the world saw no unsafe water first.
@@ -175,6 +201,8 @@ def soak(
         "clock": clock,
         "randomization": _randomization(policy, randomization),
         "firmware_params": dict(fw_params or {}),
+        "sim_supervisor": sim_supervisor,
+        "loop_reused_from": reuse_loop.get("_path") if reuse_loop is not None else None,
         "sim_slew_per_s": slew if slew is not None else ((policy.world_config or {}).get("mixer") or {}).get("slew_per_s", 0.0),
         "sim_success_rate": sim,
         "hil_success_rate": hil,
@@ -215,6 +243,8 @@ def main(argv=None) -> int:
         default="policy",
         help="the simulator side's thruster slew limit: as the policy's world config (default), or the firmware's SLEW",
     )
+    p.add_argument("--sim-supervisor", action="store_true", help="the simulator side also stops on an echosounder reading beyond the limits, as the companion does")
+    p.add_argument("--reuse-loop", metavar="JSON", help="take the loop outcomes from this earlier result (same policy, missions, firmware parameters); run only the simulator")
     p.add_argument("--json")
     a = p.parse_args(argv)
     fw_params = {}
@@ -230,6 +260,14 @@ def main(argv=None) -> int:
     for name in fw_params:
         if name not in known:
             p.error(f"--fw-param {name}: the firmware has no such parameter (it has {', '.join(known)})")
+    reuse = None
+    if a.reuse_loop:
+        reuse = json.loads(Path(a.reuse_loop).read_text())
+        reuse["_path"] = a.reuse_loop
+        same = {"policy": str(Path(a.policy)), "clock": a.clock, "firmware_params": fw_params}
+        theirs = {"policy": reuse.get("policy"), "clock": reuse.get("clock"), "firmware_params": reuse.get("firmware_params", {})}
+        if same != theirs or reuse.get("missions", 0) < a.missions:
+            p.error(f"--reuse-loop {a.reuse_loop}: made with {theirs} and {reuse.get('missions')} missions; this run is {same} with {a.missions}")
     res = soak(
         Path(a.policy),
         MapSet.from_dir(a.maps),
@@ -238,6 +276,8 @@ def main(argv=None) -> int:
         randomization=None if a.randomization == "policy" else "deployment",
         fw_params=fw_params,
         sim_slew=a.sim_slew,
+        sim_supervisor=a.sim_supervisor,
+        reuse_loop=reuse,
     )
     print(json.dumps({k: v for k, v in res.items() if k != "rows"}, indent=2))
     if a.json:

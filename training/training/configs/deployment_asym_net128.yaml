@@ -8,6 +8,9 @@ world:
   variant: gp
   randomization: deployment
   maps_dir: data/maps/train
+  # The firmware's thruster slew limit (its SLEW parameter, 4 per second by default):
+  # the loop's boat cannot reverse a thruster faster (hil_tests/soak.py --sim-slew firmware).
+  mixer: {slew_per_s: 4.0}
 sac:
   learning_rate: 0.0003
   buffer_size: 1000000
