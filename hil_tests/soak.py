@@ -170,6 +170,7 @@ def soak(
             old = reuse_loop["rows"][k]
             assert old["mission"] == k and old["lake"] == one.names[0], (old["mission"], old["lake"], k, one.names[0])
             rows.append(dict(old, sim_success=sim_ok))
+            log(f"{k:3d} {old['lake']}: sim {'success' if sim_ok else 'fail':7s} | loop {old['hil_outcome']} ({old['hil_reason']}; world: {old.get('world_outcome')}) [reused]")
             continue
         with tempfile.TemporaryDirectory() as d:
             hil = run("unused", 0, k, Path(policy_path), Path(d), mission_s=MISSION_S, clock=clock, faults=faults, maps=one, fw_params=fw_params)
