@@ -131,6 +131,9 @@ class MissionRun:
 
     def loop(self) -> Stop:
         m = self.m
+        # Silence counts from here: the handshake may take longer than sample_s (a slow start-up),
+        # and the first sample can still be on its way.
+        self.last_sample_wall = time.monotonic()
         while True:
             if time.monotonic() - self.started > 2.0 * m.timeouts.mission_s:  # the firmware's clock counts (on_sample); this is a backstop
                 return Stop("stopped", f"mission timeout ({m.timeouts.mission_s:g} s; twice that on the wall clock)")

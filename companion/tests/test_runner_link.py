@@ -2,6 +2,8 @@
 
 import os
 import textwrap
+import threading
+import time
 import tty
 
 from companion import dialect
@@ -43,6 +45,50 @@ def test_a_sample_read_together_with_the_arming_ack_is_not_lost(tmp_path):
         after = run._pump(0.5)
         assert [msg.get_type() for msg in after] == ["ASV_SAMPLE"] and after[0].seq == 11
         assert run._pump(0.05) == []  # and it is handed over once
+    finally:
+        run.link.close()
+        os.close(master)
+        os.close(slave)
+
+
+def test_a_handshake_longer_than_sample_s_does_not_count_as_silence(tmp_path):
+    """The link-loss check (no sample for `sample_s` of wall time) counts from the
+    start of the mission loop, not from the program's start: a handshake that took
+    longer than sample_s (a loaded machine) must not end the mission before its
+    first sample, which may still be on its way."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    make_policy(tmp_path / "policy.onnx")
+    (tmp_path / "lake.yaml").write_text(
+        textwrap.dedent(
+            f"""
+            link: serial://{os.ttyname(slave)}:921600
+            origin: {{lat: 46.0, lon: 11.0}}
+            target: {{x: 40.0, y: 40.0}}
+            depth_limit_m: 3.0
+            geofence: [{{x: 0, y: 0}}, {{x: 50, y: 0}}, {{x: 50, y: 50}}, {{x: 0, y: 50}}]
+            policy: policy.onnx
+            log_dir: runs
+            on_link_loss: stop
+            timeouts: {{connect_s: 5, mission_s: 60, sample_s: 1.0}}
+            """
+        )
+    )
+    run = MissionRun(load_mission(tmp_path / "lake.yaml"))
+    try:
+        m = dialect.load()
+        fw = m.MAVLink(None, srcSystem=FIRMWARE_SYSID, srcComponent=1)
+        # 10 m east and north of the origin: inside the geofence, far from the target.
+        sample = fw.asv_sample_encode(2_200_000, 2_150_000, 2_100_000, 11, 460000898, 110001294, 1.5, 0.0, 0.0, 0.9, 0, 1500, 1500, 0, 0, 100, 1, 3, 9).pack(fw)
+        time.sleep(1.3)  # the handshake took longer than sample_s
+        writer = threading.Timer(0.3, lambda: os.write(master, sample))
+        writer.start()
+        t0 = time.monotonic()
+        stop = run.loop()
+        took = time.monotonic() - t0
+        writer.join()
+        assert run.last_seq == 11  # the first sample was flown ...
+        assert "link lost" in stop.reason and took >= 0.3 + 1.0 - 0.05  # ... and silence counted from it
     finally:
         run.link.close()
         os.close(master)
