@@ -103,21 +103,30 @@ class MissionRun:
                     return msg
         return None
 
+    def _ask(self, send, kind: str, accept, tries: int = 3, wait_s: float = 1.0):
+        """Send, wait for the answer; again, up to `tries` times."""
+        for _ in range(tries):
+            send()
+            got = self._wait_for(kind, wait_s, accept)
+            if got is not None:
+                return got
+        return None
+
     # -------------------------------------------------------------- phases
     def handshake(self) -> None:
         if self._wait_for("HEARTBEAT", self.m.timeouts.connect_s) is None:
             raise MissionAbort(f"no firmware heartbeat on {self.m.link.url} within {self.m.timeouts.connect_s:g} s")
         self.log.event("firmware heartbeat")
         want_hz = round(1.0 / self.dt_s, 3)
-        self.link.param_request("LOOP_HZ")
-        p = self._wait_for("PARAM_VALUE", 3.0, lambda m: m.param_id == "LOOP_HZ")
+        is_loop_hz = lambda m: m.param_id == "LOOP_HZ"  # noqa: E731
+        # Asked again (once a second, 3 tries) as the arming is: on a noisy line a request or its answer can be lost.
+        p = self._ask(lambda: self.link.param_request("LOOP_HZ"), "PARAM_VALUE", is_loop_hz)
         if p is None:
             raise MissionAbort("the firmware does not answer PARAM_REQUEST_READ LOOP_HZ")
         if abs(p.param_value - want_hz) > 1e-3:
             self.log.event(f"LOOP_HZ {p.param_value:g} -> {want_hz:g} (the policy's control rate)")
-            self.link.param_set("LOOP_HZ", want_hz)
-            p = self._wait_for("PARAM_VALUE", 3.0, lambda m: m.param_id == "LOOP_HZ")
-            if p is None or abs(p.param_value - want_hz) > 1e-3:
+            p = self._ask(lambda: self.link.param_set("LOOP_HZ", want_hz), "PARAM_VALUE", lambda m: is_loop_hz(m) and abs(m.param_value - want_hz) <= 1e-3)
+            if p is None:
                 raise MissionAbort(f"the firmware refused LOOP_HZ = {want_hz:g} (the policy was trained at {want_hz:g} Hz)")
         deadline = time.monotonic() + self.m.timeouts.connect_s
         while time.monotonic() < deadline:

@@ -1,6 +1,7 @@
 """MissionRun's reading of the link, over a real pty with frames pymavlink encodes."""
 
 import os
+import select
 import textwrap
 import threading
 import time
@@ -90,6 +91,66 @@ def test_a_handshake_longer_than_sample_s_does_not_count_as_silence(tmp_path):
         assert run.last_seq == 11  # the first sample was flown ...
         assert "link lost" in stop.reason and took >= 0.3 + 1.0 - 0.05  # ... and silence counted from it
     finally:
+        run.link.close()
+        os.close(master)
+        os.close(slave)
+
+
+def test_the_handshake_asks_again_when_a_parameter_answer_is_lost(tmp_path):
+    """On a noisy serial line a PARAM_REQUEST_READ or its answer can be lost: the
+    handshake asks again (as it re-sends the arming) instead of giving up the mission."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    make_policy(tmp_path / "policy.onnx")
+    (tmp_path / "lake.yaml").write_text(
+        textwrap.dedent(
+            f"""
+            link: serial://{os.ttyname(slave)}:921600
+            origin: {{lat: 46.0, lon: 11.0}}
+            target: {{x: 40.0, y: 40.0}}
+            depth_limit_m: 3.0
+            policy: policy.onnx
+            log_dir: runs
+            timeouts: {{connect_s: 5, mission_s: 60}}
+            """
+        )
+    )
+    run = MissionRun(load_mission(tmp_path / "lake.yaml"))
+    m = dialect.load()
+    fw = m.MAVLink(None, srcSystem=FIRMWARE_SYSID, srcComponent=1)
+    seen = {"PARAM_REQUEST_READ": 0, "PARAM_SET": 0}
+    stop = threading.Event()
+
+    def firmware():  # heartbeats; the first LOOP_HZ request goes unanswered
+        loop_hz = 5.0
+        next_hb = 0.0
+        while not stop.is_set():
+            if time.monotonic() >= next_hb:
+                os.write(master, fw.heartbeat_encode(11, 8, 0, 0, 3).pack(fw))
+                next_hb = time.monotonic() + 0.2
+            try:
+                data = os.read(master, 4096) if select.select([master], [], [], 0.02)[0] else b""
+            except OSError:
+                return
+            for msg in fw.parse_buffer(data) or []:
+                kind = msg.get_type()
+                if kind in seen:
+                    seen[kind] += 1
+                if kind == "PARAM_SET":
+                    loop_hz = msg.param_value
+                if (kind == "PARAM_REQUEST_READ" and seen[kind] >= 2) or kind == "PARAM_SET":
+                    os.write(master, fw.param_value_encode(b"LOOP_HZ", loop_hz, 9, 16, 0).pack(fw))
+                if kind == "COMMAND_LONG" and msg.command == 400:
+                    os.write(master, fw.command_ack_encode(400, 0).pack(fw))
+
+    peer = threading.Thread(target=firmware, daemon=True)
+    peer.start()
+    try:
+        run.handshake()  # raises MissionAbort if it gave up
+        assert seen["PARAM_REQUEST_READ"] == 2
+    finally:
+        stop.set()
+        peer.join(2)
         run.link.close()
         os.close(master)
         os.close(slave)
