@@ -2,7 +2,6 @@
 
 import os
 import select
-import textwrap
 import threading
 import time
 import tty
@@ -13,28 +12,23 @@ from companion.runner import FIRMWARE_SYSID, MissionRun
 from policy_factory import make_policy
 
 
+def pty_mission(tmp_path, extra: str = "", geofence: bool = True):
+    """A MissionRun on one side of a real pty (the other side, returned first, plays the firmware)."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    make_policy(tmp_path / "policy.onnx")
+    fence = "geofence: [{x: 0, y: 0}, {x: 50, y: 0}, {x: 50, y: 50}, {x: 0, y: 50}]\n" if geofence else ""
+    text = f"link: serial://{os.ttyname(slave)}:921600\norigin: {{lat: 46.0, lon: 11.0}}\ntarget: {{x: 40.0, y: 40.0}}\n"
+    text += "depth_limit_m: 3.0\n" + fence + "policy: policy.onnx\nlog_dir: runs\n" + extra
+    (tmp_path / "lake.yaml").write_text(text)
+    return master, slave, MissionRun(load_mission(tmp_path / "lake.yaml"))
+
+
 def test_a_sample_read_together_with_the_arming_ack_is_not_lost(tmp_path):
     """The firmware's first armed sample can arrive in the same read as the
     COMMAND_ACK the handshake waits for; the mission loop must still get it
     (the lockstep world waits for its command, and a boat would lose a step)."""
-    master, slave = os.openpty()
-    tty.setraw(slave)
-    make_policy(tmp_path / "policy.onnx")
-    (tmp_path / "lake.yaml").write_text(
-        textwrap.dedent(
-            f"""
-            link: serial://{os.ttyname(slave)}:921600
-            origin: {{lat: 46.0, lon: 11.0}}
-            target: {{x: 40.0, y: 40.0}}
-            depth_limit_m: 3.0
-            geofence: [{{x: 0, y: 0}}, {{x: 50, y: 0}}, {{x: 50, y: 50}}, {{x: 0, y: 50}}]
-            policy: policy.onnx
-            log_dir: runs
-            timeouts: {{connect_s: 5, mission_s: 60}}
-            """
-        )
-    )
-    run = MissionRun(load_mission(tmp_path / "lake.yaml"))
+    master, slave, run = pty_mission(tmp_path, 'timeouts: {connect_s: 5, mission_s: 60}\n')
     try:
         m = dialect.load()
         fw = m.MAVLink(None, srcSystem=FIRMWARE_SYSID, srcComponent=1)
@@ -57,25 +51,7 @@ def test_a_handshake_longer_than_sample_s_does_not_count_as_silence(tmp_path):
     start of the mission loop, not from the program's start: a handshake that took
     longer than sample_s (a loaded machine) must not end the mission before its
     first sample, which may still be on its way."""
-    master, slave = os.openpty()
-    tty.setraw(slave)
-    make_policy(tmp_path / "policy.onnx")
-    (tmp_path / "lake.yaml").write_text(
-        textwrap.dedent(
-            f"""
-            link: serial://{os.ttyname(slave)}:921600
-            origin: {{lat: 46.0, lon: 11.0}}
-            target: {{x: 40.0, y: 40.0}}
-            depth_limit_m: 3.0
-            geofence: [{{x: 0, y: 0}}, {{x: 50, y: 0}}, {{x: 50, y: 50}}, {{x: 0, y: 50}}]
-            policy: policy.onnx
-            log_dir: runs
-            on_link_loss: stop
-            timeouts: {{connect_s: 5, mission_s: 60, sample_s: 1.0}}
-            """
-        )
-    )
-    run = MissionRun(load_mission(tmp_path / "lake.yaml"))
+    master, slave, run = pty_mission(tmp_path, 'on_link_loss: stop\ntimeouts: {connect_s: 5, mission_s: 60, sample_s: 1.0}\n')
     try:
         m = dialect.load()
         fw = m.MAVLink(None, srcSystem=FIRMWARE_SYSID, srcComponent=1)
@@ -99,23 +75,7 @@ def test_a_handshake_longer_than_sample_s_does_not_count_as_silence(tmp_path):
 def test_the_handshake_asks_again_when_a_parameter_answer_is_lost(tmp_path):
     """On a noisy serial line a PARAM_REQUEST_READ or its answer can be lost: the
     handshake asks again (as it re-sends the arming) instead of giving up the mission."""
-    master, slave = os.openpty()
-    tty.setraw(slave)
-    make_policy(tmp_path / "policy.onnx")
-    (tmp_path / "lake.yaml").write_text(
-        textwrap.dedent(
-            f"""
-            link: serial://{os.ttyname(slave)}:921600
-            origin: {{lat: 46.0, lon: 11.0}}
-            target: {{x: 40.0, y: 40.0}}
-            depth_limit_m: 3.0
-            policy: policy.onnx
-            log_dir: runs
-            timeouts: {{connect_s: 5, mission_s: 60}}
-            """
-        )
-    )
-    run = MissionRun(load_mission(tmp_path / "lake.yaml"))
+    master, slave, run = pty_mission(tmp_path, 'timeouts: {connect_s: 5, mission_s: 60}\n', geofence=False)
     m = dialect.load()
     fw = m.MAVLink(None, srcSystem=FIRMWARE_SYSID, srcComponent=1)
     seen = {"PARAM_REQUEST_READ": 0, "PARAM_SET": 0}
