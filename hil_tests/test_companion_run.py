@@ -52,8 +52,10 @@ def mission(tmp_path, fw, **extra) -> str:
     return str(p)
 
 
-def start(path):
-    return subprocess.Popen([sys.executable, "-m", "companion", "run", "--mission", path], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+def start(path, sigint_ignored=False):
+    # sigint_ignored: started as a non-interactive shell starts a background job (SIGINT ignored, inherited)
+    pre = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if sigint_ignored else None
+    return subprocess.Popen([sys.executable, "-m", "companion", "run", "--mission", path], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, preexec_fn=pre)
 
 
 def run_dir(tmp_path):
@@ -158,9 +160,9 @@ def test_each_supervisor_stop_disarms_with_its_reason(tmp_path, boat, fault, rea
     assert world.pwm == (1500, 1500)
 
 
-def test_ctrl_c_stops_the_boat_before_exiting(tmp_path, boat):
+def test_ctrl_c_stops_the_boat_before_exiting_even_if_started_with_sigint_ignored(tmp_path, boat):
     fw, world = boat
-    proc = start(mission(tmp_path, fw))
+    proc = start(mission(tmp_path, fw), sigint_ignored=True)
     wait_samples(tmp_path, 5, proc=proc)
     proc.send_signal(signal.SIGINT)
     finish(proc)

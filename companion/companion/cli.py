@@ -34,7 +34,13 @@ def cmd_check(a) -> int:
 
 
 def cmd_run(a) -> int:
+    import signal
+
     from .runner import run_mission
+
+    # Ctrl-C stops the boat and ends the mission cleanly, also when the program was started with
+    # SIGINT ignored (as a non-interactive shell starts its background jobs, and Python keeps that).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
     m = _mission_or_report(a.mission)
     if m is None:
