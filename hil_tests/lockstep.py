@@ -125,7 +125,6 @@ class LockstepWorld:
         self._armed_seq: int | None = None
         self._arm_acked = False
         self._down_seq = 0  # the last ASV_SAMPLE.seq read off the firmware's pty
-        self._sample_time: dict[int, int] = {}  # sample seq -> time_us the firmware sent it
         self.step_us = step_us
         self.command_wait_s = command_wait_s
         self.first_command_wait_s = first_command_wait_s
@@ -257,10 +256,8 @@ class LockstepWorld:
         delay = max(0.0, f.latency_s + self.latency_rng.uniform(-1.0, 1.0) * f.jitter_s)
         self._last_due = max(sample_us + int(round(delay * 1e6)), self._last_due)
         self._sample_due[seq] = self._last_due
-        self._sample_time[seq] = sample_us
         for old in [q for q in self._sample_due if q < seq - 64]:
             del self._sample_due[old]
-            self._sample_time.pop(old, None)
 
     # ------------------------------------------------------------------ clock
     def _tick(self, t_us: int) -> None:
