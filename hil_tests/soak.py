@@ -226,10 +226,6 @@ def firmware_params() -> dict[str, float]:
     return {name: float(default) for name, _lo, _hi, default in rows}
 
 
-def firmware_param_names() -> list[str]:
-    return list(firmware_params())
-
-
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--policy", default="models/default.onnx")
@@ -257,7 +253,7 @@ def main(argv=None) -> int:
             sep = ""
         if not sep or not name.strip():
             p.error(f"--fw-param {item!r}: expected NAME=VALUE with a number, e.g. SLEW=0")
-    known = firmware_param_names()
+    known = list(firmware_params())
     for name in fw_params:
         if name not in known:
             p.error(f"--fw-param {name}: the firmware has no such parameter (it has {', '.join(known)})")
