@@ -32,8 +32,8 @@ command answering it is waited for like every later one. A mission is then
 the same on a quiet machine and a loaded one.
 
 The boat is the training dynamics (`training.dynamics`) driven by the PWM the
-firmware outputs; GNSS (GGA + RMC, speed and course over ground) goes out at
-5 Hz, a compass reading (heading + noise + bias) every 20 ms, and each ping
+firmware outputs; GNSS (GGA + RMC: the position, plus `Faults.gnss_noise_m`
+of error, and the true speed and course over ground) goes out at 5 Hz, a compass reading (heading + noise + bias) every 20 ms, and each ping
 request is answered with the map's depth under the boat plus noise -- unless
 a fault switch (`Faults`) says otherwise.
 """
@@ -81,6 +81,9 @@ class Faults:
     """Per reading, Gaussian."""
     compass_bias_deg: float = 0.0
     """A constant error (calibration, declination set imprecisely)."""
+    gnss_noise_m: float = 0.0
+    """Per fix, a Gaussian error of each position coordinate (m), as the
+    simulator's randomization.gnss_noise_m; speed and course stay true."""
 
 
 class LockstepWorld:
@@ -121,6 +124,7 @@ class LockstepWorld:
         self.rng = np.random.default_rng(seed)
         self.latency_rng = np.random.default_rng([seed, 4])  # start-up; each stream starts afresh with the mission
         self.compass_rng = np.random.default_rng([seed, 1])  # its own stream: a compass changes no other draw
+        self.gnss_rng = np.random.default_rng([seed, 5])  # the same for the GNSS position error
         self.armed_at: float | None = None  # firmware time (s) of the first armed sample after the arming's ACK
         self._armed_seq: int | None = None
         self._arm_acked = False
@@ -246,6 +250,7 @@ class LockstepWorld:
         self.rng = np.random.default_rng([self.seed, 2])
         self.compass_rng = np.random.default_rng([self.seed, 3])
         self.latency_rng = np.random.default_rng([self.seed, 4])
+        self.gnss_rng = np.random.default_rng([self.seed, 6])
 
     def _draw_due(self, seq: int, sample_us: int) -> None:
         """When sample `seq`'s command reaches the firmware: latency +/- jitter after
@@ -371,9 +376,11 @@ class LockstepWorld:
                 xy = self.state.xy()[0]
                 v = (xy - prev_xy) / (gnss_us / 1e6)  # velocity over ground over the last epoch
                 prev_xy = xy.copy()
-                lat, lon = self.frame.to_latlon(xy[0], xy[1])
+                f = self.faults
+                err = self.gnss_rng.normal(0.0, f.gnss_noise_m, 2) if f.gnss_noise_m > 0 and self.armed_at is not None else np.zeros(2)
+                lat, lon = self.frame.to_latlon(xy[0] + err[0], xy[1] + err[1])
                 course = (90.0 - math.degrees(math.atan2(v[1], v[0]))) % 360.0
-                for sentence in gnss_sentences(float(lat), float(lon), float(np.hypot(*v)), course, self.faults.gnss_fix):
+                for sentence in gnss_sentences(float(lat), float(lon), float(np.hypot(*v)), course, f.gnss_fix):
                     s.send_gnss(sentence)
             self._hold_for_command()  # a command due by now goes in before this step's poll, however late the companion wrote it
             self._tick(t)

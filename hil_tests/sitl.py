@@ -213,11 +213,17 @@ class Sitl:
 
 
 def gnss_sentences(lat: float, lon: float, speed_mps: float = 0.0, course_deg: float = 0.0, fix: bool = True) -> list[bytes]:
-    """GGA + RMC for a position (degrees), as a receiver sends them each epoch."""
+    """GGA + RMC for a position (degrees), as a receiver sends them each epoch:
+    minutes with five decimals (about 2 cm), as a u-blox M8/M9 does by default.
+    (Four, as some receivers send, is a 19 cm grid: enough to move the belief's
+    gradient extrapolation, whose slope spans one step's ~0.2 m of travel.)"""
     def dm(v: float, deg_digits: int) -> str:
         a = abs(v)
         d = int(a)
-        return f"{d:0{deg_digits}d}{(a - d) * 60:07.4f}"
+        m = round((a - d) * 60, 5)
+        if m >= 60:  # rounded up to the next degree
+            d, m = d + 1, 0.0
+        return f"{d:0{deg_digits}d}{m:08.5f}"
 
     ns, ew = ("N" if lat >= 0 else "S"), ("E" if lon >= 0 else "W")
     if not fix:

@@ -41,7 +41,13 @@ MISSION_S = 80.0  # the simulator's timeout: 400 steps of 0.2 s
 
 
 def simulate(
-    policy: OnnxPolicy, one: MapSet, seed: int, randomization: str | None = None, slew_per_s: float | None = None, supervisor: bool = False
+    policy: OnnxPolicy,
+    one: MapSet,
+    seed: int,
+    randomization: str | None = None,
+    slew_per_s: float | None = None,
+    supervisor: bool = False,
+    gnss_noise_m: float | None = None,
 ) -> tuple[bool, Faults]:
     """The simulator's outcome for the episode `pick_episode(one, 0, seed)` draws,
     and that episode's deployment effects as faults for the loop to inject (the
@@ -50,11 +56,16 @@ def simulate(
     limit (the firmware's SLEW), None: as in the policy's world config.
     `supervisor`: an echosounder reading beyond the depth limits ends the
     episode as a failure, as the companion's supervisor stops the boat on one
-    (the simulator otherwise judges only the true depth under the boat)."""
+    (the simulator otherwise judges only the true depth under the boat).
+    `gnss_noise_m`: the GNSS position error on both sides, None: as the
+    randomization says."""
     cfg = dict(policy.world_config or {})
     cfg.update({"maps_dir": "unused", "max_maps": None})
     if randomization:
         cfg["randomization"] = randomization  # "deployment": what the boat sees, whatever the policy trained in
+    if gnss_noise_m is not None:
+        rz = dataclasses.asdict(WorldConfig.from_any(dict(cfg, maps_dir="unused")).randomization)
+        cfg["randomization"] = dict(rz, gnss_noise_m=float(gnss_noise_m))
     if slew_per_s is not None:
         cfg["mixer"] = dict(cfg.get("mixer") or {}, slew_per_s=float(slew_per_s))
     _, start, target, heading, _ = pick_episode(one, 0, seed)
@@ -74,6 +85,7 @@ def simulate(
         compass_on=not rz.gnss_heading,
         compass_noise_deg=rz.compass_noise_deg,
         compass_bias_deg=-math.degrees(float(w.compass_bias[0])),
+        gnss_noise_m=rz.gnss_noise_m,
     )
     task = one.task
 
@@ -91,12 +103,13 @@ def simulate(
     return False, faults
 
 
-def _randomization(policy: OnnxPolicy, randomization: str | None) -> dict:
+def _randomization(policy: OnnxPolicy, randomization: str | None, gnss_noise_m: float | None = None) -> dict:
     """The deployment effects the simulator side ran with, field by field."""
     cfg = dict(policy.world_config or {}, maps_dir="unused")
     if randomization:
         cfg["randomization"] = randomization
-    return dataclasses.asdict(WorldConfig.from_any(cfg).randomization)
+    rz = dataclasses.asdict(WorldConfig.from_any(cfg).randomization)
+    return rz if gnss_noise_m is None else dict(rz, gnss_noise_m=float(gnss_noise_m))
 
 
 def loop_end(row: dict) -> str:
@@ -145,6 +158,7 @@ def soak(
     sim_slew: str = "policy",
     sim_supervisor: bool = False,
     reuse_loop: dict | None = None,
+    gnss_noise_m: float | None = None,
 ) -> dict:
     """Both sides with the deployment effects on (randomization "deployment", the
     default: the loop always has the boat's view of heading), or with the
@@ -155,7 +169,9 @@ def soak(
     `reuse_loop`: an earlier result of the same policy, missions and firmware
     parameters: its loop outcomes are taken (the loop does not depend on the
     simulator's options; each mission's effects come from the same episode
-    draws) and only the simulator side runs -- seconds instead of minutes."""
+    draws) and only the simulator side runs -- seconds instead of minutes.
+    `gnss_noise_m`: a GNSS position error (m per coordinate and fix) on both
+    sides; None: the randomization's (0 in "deployment")."""
     slew = None
     if sim_slew == "firmware":
         slew = float((fw_params or {}).get("SLEW", firmware_params()["SLEW"]))
@@ -165,7 +181,7 @@ def soak(
     for k in range(missions):
         mi = k % maps.n_maps
         one = MapSet([maps.maps[mi]], maps.task)
-        sim_ok, faults = simulate(policy, one, seed=k, randomization=randomization, slew_per_s=slew, supervisor=sim_supervisor)
+        sim_ok, faults = simulate(policy, one, seed=k, randomization=randomization, slew_per_s=slew, supervisor=sim_supervisor, gnss_noise_m=gnss_noise_m)
         if reuse_loop is not None:
             old = reuse_loop["rows"][k]
             assert old["mission"] == k and old["lake"] == one.names[0], (old["mission"], old["lake"], k, one.names[0])
@@ -200,7 +216,7 @@ def soak(
         "missions": len(rows),
         "policy": str(policy_path),
         "clock": clock,
-        "randomization": _randomization(policy, randomization),
+        "randomization": _randomization(policy, randomization, gnss_noise_m),
         "firmware_params": dict(fw_params or {}),
         "sim_supervisor": sim_supervisor,
         "loop_reused_from": reuse_loop.get("_path") if reuse_loop is not None else None,
@@ -241,6 +257,7 @@ def main(argv=None) -> int:
         help="the simulator side's thruster slew limit: as the policy's world config (default), or the firmware's SLEW",
     )
     p.add_argument("--sim-supervisor", action="store_true", help="the simulator side also stops on an echosounder reading beyond the limits, as the companion does")
+    p.add_argument("--gnss-noise", type=float, metavar="M", help="a GNSS position error (m, per coordinate and fix) on both sides; default: the randomization's (none)")
     p.add_argument("--reuse-loop", metavar="JSON", help="take the loop outcomes from this earlier result (same policy, missions, firmware parameters); run only the simulator")
     p.add_argument("--json")
     a = p.parse_args(argv)
@@ -261,8 +278,13 @@ def main(argv=None) -> int:
     if a.reuse_loop:
         reuse = json.loads(Path(a.reuse_loop).read_text())
         reuse["_path"] = a.reuse_loop
-        same = {"policy": str(Path(a.policy)), "clock": a.clock, "firmware_params": fw_params}
-        theirs = {"policy": reuse.get("policy"), "clock": reuse.get("clock"), "firmware_params": reuse.get("firmware_params", {})}
+        same = {"policy": str(Path(a.policy)), "clock": a.clock, "firmware_params": fw_params, "gnss_noise_m": a.gnss_noise or 0.0}
+        theirs = {
+            "policy": reuse.get("policy"),
+            "clock": reuse.get("clock"),
+            "firmware_params": reuse.get("firmware_params", {}),
+            "gnss_noise_m": (reuse.get("randomization") or {}).get("gnss_noise_m", 0.0),
+        }
         if same != theirs or reuse.get("missions", 0) < a.missions:
             p.error(f"--reuse-loop {a.reuse_loop}: made with {theirs} and {reuse.get('missions')} missions; this run is {same} with {a.missions}")
     res = soak(
@@ -275,6 +297,7 @@ def main(argv=None) -> int:
         sim_slew=a.sim_slew,
         sim_supervisor=a.sim_supervisor,
         reuse_loop=reuse,
+        gnss_noise_m=a.gnss_noise,
     )
     print(json.dumps({k: v for k, v in res.items() if k != "rows"}, indent=2))
     if a.json:

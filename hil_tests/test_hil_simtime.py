@@ -10,6 +10,7 @@ import os
 import signal
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from lockstep import Faults
@@ -103,6 +104,35 @@ def test_latency_and_jitter_50_30_ms_land_on_the_firmware_clock_and_the_mission_
     assert 40 <= lat["p50"] <= 60 and 68 <= lat["p95"] <= 82.5 and lat["p99"] <= 82.5, (lat, out)
     assert s["samples"] >= 60 and s["bad_frames"] == 0
     assert s["outcome"] == "success" or "Ctrl-C" in s["reason"] or s["reason"], out
+
+
+def test_gnss_position_error_reaches_the_companion_and_without_it_the_fix_is_within_2_cm(tmp_path, lakes):
+    """The world's GNSS fault (Faults.gnss_noise_m, the simulator's
+    randomization.gnss_noise_m) is what the companion logs as its position; the
+    sentences themselves (minutes to five decimals, a u-blox's default) carry the
+    position to about a centimetre through the firmware's NMEA parser."""
+    from companion.runlog import read_samples
+
+    errors = {}
+    for noise in (0.0, 0.25):
+        d = tmp_path / f"noise{noise}"
+        d.mkdir()
+        f = Flight(d, lakes, 2, Faults(gnss_noise_m=noise))
+        try:
+            assert f.world.wait_until(lambda w: (w.armed_at is not None and w.time_s > w.armed_at + 8) or f.proc.poll() is not None, 60)
+        finally:
+            if f.proc.poll() is None:
+                f.proc.send_signal(signal.SIGINT)
+            out = f.close()
+        track = {round(t, 2): (x, y) for t, x, y in f.world.track}
+        (run_dir,) = (d / "runs").iterdir()
+        rows = [r for r in read_samples(run_dir) if int(r["time_us"]) / 1e6 > f.world.armed_at]
+        assert len(rows) >= 30, out
+        # A sample at firmware time t carries the fix sent at t (both on the 200 ms grid).
+        e = [(float(r["x_m"]) - track[round(int(r["time_us"]) / 1e6, 2)][0], float(r["y_m"]) - track[round(int(r["time_us"]) / 1e6, 2)][1]) for r in rows]
+        errors[noise] = e
+    assert np.abs(np.array(errors[0.0])).max() < 0.02
+    assert np.std(np.array(errors[0.25])) == pytest.approx(0.25, rel=0.3)
 
 
 def test_companion_killed_thrusters_neutral_within_the_firmware_timeouts(tmp_path, lakes):

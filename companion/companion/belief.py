@@ -22,6 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 
 
+EXTRAPOLATION_HISTORY = 16
+"""Readings each boat keeps for ``extrapolation_baseline_m`` (16 steps: 3.2 s)."""
+
+
 @dataclass(frozen=True)
 class BeliefConfig:
     """Settings of the localized GP belief (paper defaults)."""
@@ -47,6 +51,12 @@ class BeliefConfig:
     min_extrapolation_move_m: float = 0.05
     """No extrapolation when the boat moved less than this since its previous
     reading: the finite-difference slope would be dominated by sensor noise."""
+    extrapolation_baseline_m: float = 0.0
+    """0: the slope and direction of travel come from the previous reading (the
+    paper). More: from the newest of the last ``EXTRAPOLATION_HISTORY`` readings
+    at least this far away (no extrapolation while none is). Echosounder and
+    GNSS noise enter the slope divided by the baseline: over one 0.2 s step at
+    1 m/s (0.2 m) 2 cm of noise is a slope error of 0.14; over 1 m, of 0.03."""
 
     def __post_init__(self) -> None:
         problems = []
@@ -64,6 +74,8 @@ class BeliefConfig:
             problems.append("extrapolation_confidence must be in [0, 1)")
         if not self.extrapolation_step_m > 0:
             problems.append("extrapolation_step_m must be > 0")
+        if not self.extrapolation_baseline_m >= 0:
+            problems.append("extrapolation_baseline_m must be >= 0")
         if problems:
             raise ValueError("BeliefConfig: " + "; ".join(problems))
 
@@ -139,6 +151,10 @@ class GPBelief:
         self.prev_xy = np.empty((n, 2), dtype=np.float64)
         self.prev_z = np.empty(n, dtype=np.float64)
         self.has_prev = np.empty(n, dtype=bool)
+        # The last readings, newest first (for extrapolation_baseline_m > 0).
+        self.hist_xy = np.zeros((n, EXTRAPOLATION_HISTORY, 2), dtype=np.float64)
+        self.hist_z = np.zeros((n, EXTRAPOLATION_HISTORY), dtype=np.float64)
+        self.hist_len = np.zeros(n, dtype=np.int64)
         self.proxy_den = proxy_denominator(cfg, self.shape).astype(np.float32)
         self._cell_kernel = cell_offsets_kernel(cfg).astype(np.float32)
         r = cfg.patch_radius_cells
@@ -157,6 +173,7 @@ class GPBelief:
         self.prev_xy[sel] = np.nan
         self.prev_z[sel] = np.nan
         self.has_prev[sel] = False
+        self.hist_len[sel] = 0
 
     # ----------------------------------------------------------------- update
     def update(self, xy: np.ndarray, z: np.ndarray) -> None:
@@ -177,6 +194,11 @@ class GPBelief:
         self.prev_xy[valid] = xy[valid]
         self.prev_z[valid] = z[valid]
         self.has_prev |= valid
+        self.hist_xy[valid, 1:] = self.hist_xy[valid, :-1]
+        self.hist_z[valid, 1:] = self.hist_z[valid, :-1]
+        self.hist_xy[valid, 0] = xy[valid]
+        self.hist_z[valid, 0] = z[valid]
+        self.hist_len[valid] = np.minimum(self.hist_len[valid] + 1, EXTRAPOLATION_HISTORY)
 
     def _in_grid(self, xy: np.ndarray) -> np.ndarray:
         h, w = self.shape
@@ -258,17 +280,28 @@ class GPBelief:
         (paper Sec. III-D): position ``x_t + ds * u_t`` and depth
         ``z_t + ds * (z_t - z_{t-1}) / |x_t - x_{t-1}|``, and for which boats one
         applies (second reading on, moved at least ``min_extrapolation_move_m``,
-        the point inside the grid)."""
+        the point inside the grid). With ``extrapolation_baseline_m`` > 0,
+        ``t-1`` is the newest kept reading at least that far away."""
         xy = np.asarray(xy, dtype=np.float64).reshape(self.n, 2)
         z = np.asarray(z, dtype=np.float64).reshape(self.n)
-        step = xy - self.prev_xy
+        base = self.cfg.extrapolation_baseline_m
+        if base > 0:
+            with np.errstate(invalid="ignore"):
+                d = np.hypot(xy[:, None, 0] - self.hist_xy[:, :, 0], xy[:, None, 1] - self.hist_xy[:, :, 1])
+                far = (np.arange(EXTRAPOLATION_HISTORY)[None, :] < self.hist_len[:, None]) & (d >= base)
+            k = far.argmax(axis=1)  # the newest far enough
+            rows = np.arange(self.n)
+            anchor_xy, anchor_z, has_anchor = self.hist_xy[rows, k], self.hist_z[rows, k], far.any(axis=1)
+        else:
+            anchor_xy, anchor_z, has_anchor = self.prev_xy, self.prev_z, self.has_prev
+        step = xy - anchor_xy
         with np.errstate(invalid="ignore"):
             dist = np.hypot(step[:, 0], step[:, 1])
-            can = self._in_grid(xy) & np.isfinite(z) & self.has_prev & (dist >= self.cfg.min_extrapolation_move_m)
+            can = self._in_grid(xy) & np.isfinite(z) & has_anchor & (dist >= self.cfg.min_extrapolation_move_m)
         ds = self.cfg.extrapolation_step_m
         safe_dist = np.where(can, dist, 1.0)
         x_pseudo = np.where(can[:, None], xy + ds * step / safe_dist[:, None], np.nan)
-        z_pseudo = np.where(can, z + ds * (z - self.prev_z) / safe_dist, np.nan)
+        z_pseudo = np.where(can, z + ds * (z - anchor_z) / safe_dist, np.nan)
         ok = can & self._in_grid(x_pseudo) & np.isfinite(z_pseudo)
         return x_pseudo, z_pseudo, ok
 

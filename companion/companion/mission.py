@@ -312,6 +312,8 @@ def load_mission(path: str | Path) -> Mission:
 
     if policy is not None and belief is not None:
         problems += policy_problems(policy)
+        if not problems:
+            belief = trained_belief(policy, {k: float(v) for k, v in braw.items() if k in BELIEF_KEYS})
 
     if problems:
         raise MissionError(str(path), problems)
@@ -335,6 +337,24 @@ def load_mission(path: str | Path) -> Mission:
         gcs_forward=gcs,
         heading_source=heading_source,
     )
+
+
+def trained_belief(policy: Path, overrides: dict[str, float]) -> BeliefConfig:
+    """The belief the policy was trained with (its asv.world_config), the
+    extrapolation on or off as its variant has it, then the mission's own
+    ``belief:`` entries on top. A policy sees the observation it learned on
+    without the mission having to repeat every setting (the extrapolation's
+    baseline, say); what the mission changes is its choice."""
+    import dataclasses
+
+    from .observation import variant_spec
+    from .policy import OnnxPolicy
+
+    wc = OnnxPolicy(policy).world_config or {}
+    known = {f.name for f in dataclasses.fields(BeliefConfig)}
+    trained = {k: v for k, v in (wc.get("belief") or {}).items() if k in known}
+    trained["extrapolation"] = variant_spec(wc.get("variant", "gp")).extrapolation
+    return BeliefConfig(**{**trained, **overrides})
 
 
 def policy_problems(policy: Path) -> list[str]:

@@ -5,9 +5,10 @@ import json
 import numpy as np
 
 
-def make_policy(path, variant="gp", n_frames=4, obs_size=None, seed=0, frame_stride=1, frame_lags=()):
+def make_policy(path, variant="gp", n_frames=4, obs_size=None, seed=0, frame_stride=1, frame_lags=(), belief=None):
     """A small deterministic ONNX policy (tanh of a linear map) with the metadata
-    `python -m training export` writes; built with onnx alone (no torch)."""
+    `python -m training export` writes (`belief`: its world's belief settings);
+    built with onnx alone (no torch)."""
     import onnx
     from onnx import TensorProto, helper, numpy_helper
 
@@ -25,7 +26,10 @@ def make_policy(path, variant="gp", n_frames=4, obs_size=None, seed=0, frame_str
     )
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
     model.ir_version = 8
-    for k, v in {"asv.variant": variant, "asv.obs_size": str(size), "asv.world_config": json.dumps({"variant": variant, "n_frames": n_frames, "frame_stride": frame_stride, "frame_lags": list(frame_lags)})}.items():
+    wc = {"variant": variant, "n_frames": n_frames, "frame_stride": frame_stride, "frame_lags": list(frame_lags)}
+    if belief is not None:
+        wc["belief"] = belief
+    for k, v in {"asv.variant": variant, "asv.obs_size": str(size), "asv.world_config": json.dumps(wc)}.items():
         e = model.metadata_props.add()
         e.key, e.value = k, v
     onnx.save(model, str(path))

@@ -186,6 +186,35 @@ def test_no_extrapolation_from_first_reading_or_without_motion():
     assert not ok[0]  # moved 1 cm: the slope would be noise
 
 
+def test_extrapolation_baseline_takes_the_slope_over_the_newest_reading_far_enough_back():
+    """0.2 m between readings on a 0.1 m/m slope, readings off by +/- 2 cm in turn:
+    over one step the slope is off by 0.2 m/m (the pseudo-observation 2 m ahead by
+    0.4 m); with a 1 m baseline the anchor is the reading five steps back, and
+    until the boat has come 1 m there is no extrapolation at all."""
+    noise = [0.02 * (-1) ** k for k in range(12)]
+    xs = [5.0 + 0.2 * k for k in range(12)]
+    depth = [1.0 + 0.1 * (x - 5.0) + e for x, e in zip(xs, noise)]
+    beliefs = {b: GPBelief(BeliefConfig(extrapolation_baseline_m=b), (20, 20), n=1) for b in (0.0, 1.0)}
+    for k in range(11):
+        for b in beliefs.values():
+            b.update(np.array([[xs[k], 10.0]]), np.array([depth[k]]))
+    here = (np.array([[xs[11], 10.0]]), np.array([depth[11]]))
+    x0, z0, ok0 = beliefs[0.0].pseudo_observation(*here)
+    x1, z1, ok1 = beliefs[1.0].pseudo_observation(*here)
+    assert ok0[0] and ok1[0]
+    assert z0[0] == pytest.approx(depth[11] + 2.0 * (depth[11] - depth[10]) / 0.2)
+    assert z1[0] == pytest.approx(depth[11] + 2.0 * (depth[11] - depth[6]) / 1.0)  # 5 readings, 1.0 m back
+    truth = 1.0 + 0.1 * (xs[11] + 2.0 - 5.0)
+    assert abs(z1[0] - truth) < 0.15 and abs(z0[0] - truth) > 0.4  # 0.10 m off, against 0.42 m
+    np.testing.assert_allclose(x1[0], [xs[11] + 2.0, 10.0])
+    # Under way for less than 1 m: nothing far enough back yet.
+    fresh = GPBelief(BeliefConfig(extrapolation_baseline_m=1.0), (20, 20), n=1)
+    for k in range(5):
+        fresh.update(np.array([[xs[k], 10.0]]), np.array([depth[k]]))
+    assert not fresh.pseudo_observation(np.array([[xs[5] - 0.01, 10.0]]), np.array([depth[5]]))[2][0]
+    assert fresh.pseudo_observation(np.array([[xs[5], 10.0]]), np.array([depth[5]]))[2][0]
+
+
 def test_bad_config_is_refused_with_the_field_named():
     with pytest.raises(ValueError, match="lengthscale_m"):
         BeliefConfig(lengthscale_m=0.0)

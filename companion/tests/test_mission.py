@@ -31,6 +31,19 @@ def problems(tmp_path, text):
     return e.value.problems
 
 
+def test_the_belief_is_the_policys_trained_one_with_the_missions_entries_on_top(tmp_path):
+    """The extrapolation baseline (not a mission entry) and the variant's
+    extrapolation come from the policy; lengthscale_m from the mission."""
+    make_policy(tmp_path / "policy.onnx", variant="gp", belief={"extrapolation_baseline_m": 1.0, "lengthscale_m": 2.0, "sigma_sbes_m": 0.05})
+    m = load_mission(write(tmp_path, GOOD))
+    assert m.belief.extrapolation_baseline_m == 1.0 and m.belief.sigma_sbes_m == 0.05  # trained
+    assert m.belief.lengthscale_m == 3.0 and m.belief.extrapolation  # the mission's; gp extrapolates
+    make_policy(tmp_path / "policy.onnx", variant="gp_plain", belief={"extrapolation": True})
+    assert not load_mission(write(tmp_path, GOOD)).belief.extrapolation  # gp_plain never does, as in training
+    make_policy(tmp_path / "policy.onnx", variant="gp")  # exported without belief settings: the defaults
+    assert load_mission(write(tmp_path, GOOD)).belief.extrapolation_baseline_m == 0.0
+
+
 def test_a_good_mission_loads_into_typed_settings(tmp_path, policy_file):
     m = load_mission(write(tmp_path, GOOD))
     assert m.link.kind == "serial" and m.link.device == "/dev/ttyUSB0" and m.link.baud == 921600

@@ -5,9 +5,9 @@ from companion.belief import BeliefConfig, GPBelief
 from training.fast_belief import FastGPBelief
 
 
-@pytest.mark.parametrize("extrapolation", [True, False])
-def test_fast_path_equals_numpy_reference_on_random_trajectories(extrapolation):
-    cfg = BeliefConfig(extrapolation=extrapolation)
+@pytest.mark.parametrize("extrapolation, baseline", [(True, 0.0), (False, 0.0), (True, 1.0)])
+def test_fast_path_equals_numpy_reference_on_random_trajectories(extrapolation, baseline):
+    cfg = BeliefConfig(extrapolation=extrapolation, extrapolation_baseline_m=baseline)
     n = 16
     ref, fast = GPBelief(cfg, (50, 50), n), FastGPBelief(cfg, (50, 50), n)
     rng = np.random.default_rng(0)
@@ -25,6 +25,8 @@ def test_fast_path_equals_numpy_reference_on_random_trajectories(extrapolation):
     for field in ("mean", "var", "confidence", "proxy_numerator"):
         np.testing.assert_allclose(getattr(fast, field), getattr(ref, field), atol=1e-6, err_msg=field)
     np.testing.assert_array_equal(fast.observed, ref.observed)
+    np.testing.assert_array_equal(fast.hist_len, ref.hist_len)
+    np.testing.assert_array_equal(fast.hist_z, ref.hist_z)
     pts = rng.uniform(-3, 53, (n, 4, 2))
     for field in ("mean", "var", "confidence"):
         np.testing.assert_allclose(fast.sample(pts, field), ref.sample(pts, field), atol=1e-6)

@@ -284,6 +284,37 @@ def test_a_compass_changes_no_other_draw_of_the_episodes(strip_maps):
     assert np.array_equal(plain.noise_sbes, withc.noise_sbes) and np.array_equal(plain.noise_dropout, withc.noise_dropout)
 
 
+def test_gnss_noise_moves_what_the_boat_knows_of_its_position_not_where_it_is(strip_maps):
+    """The observation's range and the belief's readings use the true position plus
+    this step's GNSS error; the true position moves as without it, and every other
+    draw of the episodes stays the same."""
+    from companion.observation import target_range_bearing
+
+    rz = {"sbes_dropout": 0.1, "sbes_noise_m": (0.0, 0.0)}
+    plain = BoatWorld(2, {"variant": "gp", "randomization": rz}, seed=4, maps=strip_maps)
+    noisy = BoatWorld(2, {"variant": "gp", "randomization": dict(rz, gnss_noise_m=0.3)}, seed=4, maps=strip_maps)
+    for w in (plain, noisy):
+        w.reset()
+    assert np.array_equal(plain.start_xy, noisy.start_xy) and np.array_equal(plain.noise_dropout, noisy.noise_dropout)
+    assert not noisy.noise_gnss.any() or noisy.noise_gnss.std() == pytest.approx(0.3, rel=0.1)
+    range_col = noisy.obs_cfg.feature_names.index("range") + 3 * noisy.obs_cfg.frame_size  # newest frame
+    errors = []
+    for t in range(1, 30):
+        a = np.array([[0.6, 0.2], [0.5, -0.3]])
+        plain.step(a, auto_reset=False)
+        noisy.step(a, auto_reset=False)
+        assert np.array_equal(plain.state.xy(), noisy.state.xy())  # the boats are where they would be
+        known = noisy.state.xy() + noisy.noise_gnss[:, t]
+        rng, _ = target_range_bearing(known, noisy.gnss_heading, noisy.target_xy)
+        assert noisy.obs[:, range_col] == pytest.approx(rng / noisy.obs_cfg.range_scale_m, abs=1e-6)
+        errors.append(np.abs(noisy.obs[:, range_col] - plain.obs[:, range_col]) * noisy.obs_cfg.range_scale_m)
+    assert 0.1 < np.mean(errors) < 0.5  # |N(0, 0.3)| along the line to the target: mean 0.24 m
+    # The readings went into the belief at the known positions: where its variance fell differs.
+    assert np.abs(plain.belief.var - noisy.belief.var).max() > 0.01
+    with pytest.raises(ValueError, match="gnss_noise_m"):
+        BoatWorld(1, {"randomization": {"gnss_noise_m": -0.1}}, seed=0, maps=strip_maps)
+
+
 def test_named_randomizations_and_exclusive_heading_models():
     from training.config import DEPLOYMENT_RANDOMIZATION, WorldConfig
 

@@ -59,10 +59,19 @@ class RandomizationConfig:
     magnetic declination or mounting set imprecisely; degrees)."""
     compass_age_max_s: float = 0.0
     """The firmware reads the compass at 10 Hz: a sample's heading is up to this old."""
+    gnss_noise_m: float = 0.0
+    """Per GNSS fix, a Gaussian error of each coordinate of the position the boat
+    knows (m): the observation's position (range, bearing, the belief's probe
+    points) and where its readings go into the belief carry it; the true
+    position still decides the outcome. The gradient-based extrapolation takes
+    its slope over one step's travel (~0.2 m), so a few centimetres of error
+    already move its pseudo-observation (hil_tests/soak.py measured it)."""
 
     def __post_init__(self) -> None:
         if self.gnss_heading and self.compass:
             raise ValueError("randomization: gnss_heading (no compass) and compass exclude each other")
+        if not self.gnss_noise_m >= 0:
+            raise ValueError(f"randomization: gnss_noise_m must be >= 0, got {self.gnss_noise_m}")
 
 
 DEPLOYMENT_RANDOMIZATION = RandomizationConfig(

@@ -53,8 +53,9 @@ def _in_grid(px, py, h, w, cs):
 
 
 @nb.njit(parallel=True, cache=True)
-def _update(mean, var, conf, num, observed, den, cell_kernel, prev_xy, prev_z, has_prev, xy, z, params, extrapolate):
-    cs, lengthscale, delta, sigma, step_m, alpha, min_move = params[0], params[1], params[2], params[3], params[4], params[5], params[6]
+def _update(mean, var, conf, num, observed, den, cell_kernel, prev_xy, prev_z, has_prev, hist_xy, hist_z, hist_len, xy, z, params, extrapolate):
+    cs, lengthscale, delta, sigma, step_m, alpha, min_move, baseline = params[0], params[1], params[2], params[3], params[4], params[5], params[6], params[7]
+    depth = hist_z.shape[1]
     inv2l2 = 1.0 / (2.0 * lengthscale * lengthscale)
     sigma2 = sigma * sigma
     n, h, w = mean.shape
@@ -85,13 +86,21 @@ def _update(mean, var, conf, num, observed, den, cell_kernel, prev_xy, prev_z, h
                     if ratio > conf[b, i, j]:
                         conf[b, i, j] = ratio
             conf[b, ci, cj] = 1.0
-        if extrapolate and has_prev[b]:
-            sx, sy = px - prev_xy[b, 0], py - prev_xy[b, 1]
+        # The slope's other end: the previous reading, or the newest kept one at least `baseline` away.
+        anchor = -1
+        if baseline > 0.0:
+            for k in range(hist_len[b]):
+                if math.hypot(px - hist_xy[b, k, 0], py - hist_xy[b, k, 1]) >= baseline:
+                    anchor = k
+                    break
+        if extrapolate and ((baseline > 0.0 and anchor >= 0) or (baseline <= 0.0 and has_prev[b])):
+            ax, ay, az = (hist_xy[b, anchor, 0], hist_xy[b, anchor, 1], hist_z[b, anchor]) if anchor >= 0 else (prev_xy[b, 0], prev_xy[b, 1], prev_z[b])
+            sx, sy = px - ax, py - ay
             dist = math.hypot(sx, sy)
             if dist >= min_move:
                 qx = px + step_m * sx / dist
                 qy = py + step_m * sy / dist
-                zq = zb + step_m * (zb - prev_z[b]) / dist
+                zq = zb + step_m * (zb - az) / dist
                 if _in_grid(qx, qy, h, w, cs) and math.isfinite(zq):
                     _gp_point(mean, var, b, qx, qy, zq, cs, inv2l2, delta, sigma2, r, kx)
                     qi = int(math.floor(qy / cs))
@@ -102,6 +111,14 @@ def _update(mean, var, conf, num, observed, den, cell_kernel, prev_xy, prev_z, h
         prev_xy[b, 1] = py
         prev_z[b] = zb
         has_prev[b] = True
+        for k in range(depth - 1, 0, -1):
+            hist_xy[b, k, 0] = hist_xy[b, k - 1, 0]
+            hist_xy[b, k, 1] = hist_xy[b, k - 1, 1]
+            hist_z[b, k] = hist_z[b, k - 1]
+        hist_xy[b, 0, 0] = px
+        hist_xy[b, 0, 1] = py
+        hist_z[b, 0] = zb
+        hist_len[b] = min(hist_len[b] + 1, depth)
 
 
 @nb.njit(parallel=True, cache=True)
@@ -137,7 +154,16 @@ class FastGPBelief(GPBelief):
     def update(self, xy: np.ndarray, z: np.ndarray) -> None:
         c = self.cfg
         params = np.array(
-            [c.cell_size_m, c.lengthscale_m, c.delta, c.sigma_sbes_m, c.extrapolation_step_m, c.extrapolation_confidence, c.min_extrapolation_move_m]
+            [
+                c.cell_size_m,
+                c.lengthscale_m,
+                c.delta,
+                c.sigma_sbes_m,
+                c.extrapolation_step_m,
+                c.extrapolation_confidence,
+                c.min_extrapolation_move_m,
+                c.extrapolation_baseline_m,
+            ]
         )
         _update(
             self.mean,
@@ -150,6 +176,9 @@ class FastGPBelief(GPBelief):
             self.prev_xy,
             self.prev_z,
             self.has_prev,
+            self.hist_xy,
+            self.hist_z,
+            self.hist_len,
             np.ascontiguousarray(xy, dtype=np.float64).reshape(self.n, 2),
             np.ascontiguousarray(z, dtype=np.float64).reshape(self.n),
             params,

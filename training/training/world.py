@@ -145,6 +145,7 @@ class BoatWorld:
         self.compass_bias = np.zeros(n)  # this episode's compass error (rad)
         self.noise_compass = np.zeros((n, steps))
         self.noise_compass_age = np.zeros((n, steps))
+        self.noise_gnss = np.zeros((n, steps, 2))  # error of the position the boat knows (m)
         self.rngs = [np.random.default_rng(None if seed is None else seed + i) for i in range(n)]
         self.episodes = np.zeros(n, dtype=np.int64)
         self.last_u = np.zeros(n)  # velocities at the end of the last step, before any reset
@@ -232,6 +233,8 @@ class BoatWorld:
                 self.compass_bias[i] = np.radians(rng.uniform(-rz.compass_bias_deg, rz.compass_bias_deg))
                 self.noise_compass[i] = np.radians(rng.normal(0.0, 1.0, t) * rz.compass_noise_deg)
                 self.noise_compass_age[i] = rng.uniform(0.0, rz.compass_age_max_s, t)
+            if rz.gnss_noise_m > 0:  # drawn last, and only with GNSS noise: other worlds keep their episodes
+                self.noise_gnss[i] = rng.normal(0.0, rz.gnss_noise_m, (t, 2))
         for name in ("u", "v", "r", "thrust_left", "thrust_right"):
             getattr(s, name)[idx] = 0.0
         if rz.compass:  # known from the first sample on
@@ -253,15 +256,16 @@ class BoatWorld:
         z = true_depth + self.noise_sbes[:, 0]
         self.depth_reading[idx] = z[idx]
         self.geodesic[idx] = ms.geodesic_at(self.map_index[idx], self.goal_index[idx], xy[idx])
+        known_xy = xy + self.noise_gnss[:, 0]  # where the boat thinks it is
         if self.belief is not None:
             self.belief.reset(mask)
-            self.belief.update(xy, np.where(mask, z, np.nan))
+            self.belief.update(known_xy, np.where(mask, z, np.nan))
         zeros = np.zeros(self.n)
         if self.grad_model is not None:
             for part in self.grad_state:
                 part[idx] = 0.0
             self.grad_prev_depth[idx] = self.depth_reading[idx]
-        frame = self._frame(xy, zeros, zeros, mask)
+        frame = self._frame(known_xy, zeros, zeros, mask)
         self.obs = self._with_critic(self.frames.reset(frame, mask))
         return self.obs
 
@@ -289,7 +293,7 @@ class BoatWorld:
         grads = None
         spec = self.obs_cfg.spec
         if spec.gradients == "true":
-            grads = self.true_gradients(xy)
+            grads = self.true_gradients(self.state.xy())  # the true map at the true position
         elif spec.gradients == "external":
             grads = self._lstm_gradients(surge_accel, yaw_accel, mask)
         rz = self.cfg.randomization
@@ -377,8 +381,9 @@ class BoatWorld:
         reading_xy = np.stack(positions, axis=1)[rows, cfg.substeps - back]
         z = ms.depth_at(self.map_index, reading_xy) + self.noise_sbes[rows, t]
         z = np.where(self.noise_dropout[rows, t], np.nan, z)
+        gnss_error = self.noise_gnss[rows, t]  # this step's fix: the boat places its reading and itself with it
         if self.belief is not None:
-            self.belief.update(reading_xy, z)
+            self.belief.update(reading_xy + gnss_error, z)
         self.depth_reading = np.where(np.isfinite(z), z, self.depth_reading)
 
         # Reward and terminations (paper Eq. (reward)).
@@ -413,7 +418,7 @@ class BoatWorld:
             surge_accel, yaw_accel = self._gnss_motion(positions[-2], xy, dts)
         else:
             surge_accel, yaw_accel = (s.u - u0) / cfg.dt_s, (s.r - r0) / cfg.dt_s
-        frame = self._frame(xy, surge_accel, yaw_accel)
+        frame = self._frame(xy + gnss_error, surge_accel, yaw_accel)
         obs = self._with_critic(self.frames.push(frame))  # extras at the boats' final state, before any reset
         done = terminated | truncated
         episode_length = np.where(done, t, 0)

@@ -1,0 +1,35 @@
+# As deployment_asym_net128.yaml, with the belief's extrapolation taking its slope over at
+# least 1 m of travel instead of one step (~0.2 m): the deployment echosounder noise (up to
+# 8 cm) and GNSS error enter that slope five times less (companion.belief,
+# extrapolation_baseline_m). The companion takes the setting from the exported policy.
+name: deployment-asym-baseline
+seed: 0
+total_timesteps: 2000000
+n_envs: 16
+world:
+  variant: gp
+  randomization: deployment
+  maps_dir: data/maps/train
+  # The firmware's thruster slew limit (its SLEW parameter, 4 per second by default):
+  # the loop's boat cannot reverse a thruster faster (hil_tests/soak.py --sim-slew firmware).
+  mixer: {slew_per_s: 4.0}
+  belief: {extrapolation_baseline_m: 1.0}
+sac:
+  learning_rate: 0.0003
+  buffer_size: 1000000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 4
+  learning_starts: 10000
+  ent_coef: auto
+  net_arch: [128, 128]
+eval_maps_dir: data/maps/val
+eval_every_steps: 50000
+eval_episodes: 200
+checkpoint_every_steps: 250000
+test_maps_dir: data/maps/test
+test_episodes: 1000
+torch_threads: 1
+critic_features: true
