@@ -46,6 +46,7 @@ SCENARIOS = [
     scenario("water current", "0.1 m/s from the west", Faults(current_xy=(0.1, 0.0))),
     scenario("compass biased", "+8° error, σ 3°", Faults(compass_bias_deg=8.0, compass_noise_deg=3.0)),
     scenario("no compass", "heading from the GNSS course", Faults(compass_on=False)),
+    scenario("GNSS position noise", "σ = 5 cm per fix and coordinate", Faults(gnss_noise_m=0.05)),
     scenario("compass silent", f"no readings from t = {T_FAULT_S:g} s", event="compass"),
     scenario("GNSS lost", f"no fix from t = {T_FAULT_S:g} s", event="gnss"),
     scenario("echosounder silent", f"no answers from t = {T_FAULT_S:g} s", event="sbes"),

@@ -155,16 +155,16 @@ def soak(
     log=print,
     randomization: str | None = "deployment",
     fw_params: dict[str, float] | None = None,
-    sim_slew: str = "policy",
+    sim_slew: str = "firmware",
     sim_supervisor: bool = False,
     reuse_loop: dict | None = None,
     gnss_noise_m: float | None = None,
 ) -> dict:
     """Both sides with the deployment effects on (randomization "deployment", the
     default: the loop always has the boat's view of heading), or with the
-    policy's own training world (None). `sim_slew` "firmware": the simulator
-    limits the thrusters' slew as the firmware does (its SLEW, from `fw_params`
-    or the firmware's default); "policy": as the policy's world config says.
+    policy's own training world (None). `sim_slew` "firmware" (default): the
+    simulator limits the thrusters' slew as the firmware does (its SLEW, from
+    `fw_params` or the firmware's default); "policy": as the policy's world config says.
     `sim_supervisor`: the simulator also stops on a reading beyond the limits.
     `reuse_loop`: an earlier result of the same policy, missions and firmware
     parameters: its loop outcomes are taken (the loop does not depend on the
@@ -253,8 +253,8 @@ def main(argv=None) -> int:
     p.add_argument(
         "--sim-slew",
         choices=("policy", "firmware"),
-        default="policy",
-        help="the simulator side's thruster slew limit: as the policy's world config (default), or the firmware's SLEW",
+        default="firmware",
+        help="the simulator side's thruster slew limit: the firmware's SLEW (default: the loop's boat has it), or as the policy's world config",
     )
     p.add_argument("--sim-supervisor", action="store_true", help="the simulator side also stops on an echosounder reading beyond the limits, as the companion does")
     p.add_argument("--gnss-noise", type=float, metavar="M", help="a GNSS position error (m, per coordinate and fix) on both sides; default: the randomization's (none)")

@@ -35,3 +35,29 @@ def test_loop_ends_tell_a_supervisor_stop_on_a_reading_from_a_true_depth_break()
         "success": 1,
         "link lost (no sample for 1 s)": 1,
     }
+
+
+def test_truth_compare_measures_how_far_behind_the_companion_placed_the_boat(tmp_path):
+    """A boat at 1 m/s along x whose logged fix is 0.1 s (10 cm) behind, with
+    readings another 0.1 s older: compare() reads those lags off the true track."""
+    import csv
+
+    from companion.runlog import BASE_COLUMNS
+    from truth_compare import compare
+
+    track = [(k * 0.01, 5.0 + k * 0.01, 10.0) for k in range(1001)]  # 10 s at 1 m/s, every 10 ms
+    with open(tmp_path / "samples.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=BASE_COLUMNS)
+        w.writeheader()
+        for k in range(1, 50):
+            t = 0.2 * k
+            w.writerow(dict.fromkeys(BASE_COLUMNS, "") | {
+                "time_us": int((100.0 + t) * 1e6), "x_m": 5.0 + t - 0.1, "y_m": 10.0, "speed_mps": 1.02,
+                "depth_fresh": "1", "reading_x_m": 5.0 + t - 0.2, "reading_y_m": 10.0,
+            })
+    out = compare({"track_since_armed": track, "run_dir": str(tmp_path), "armed_at_s": 100.0})
+    assert out["moving_samples"] == 49
+    assert out["position_error_m"]["p50"] == pytest.approx(0.1, abs=1e-6)
+    assert out["position_behind_s"]["p50"] == pytest.approx(0.1, abs=1e-6)
+    assert out["reading_behind_sample_s"]["p50"] == pytest.approx(0.2, abs=1e-6)
+    assert out["speed_error_mps"]["p95"] == pytest.approx(0.02, abs=1e-6)

@@ -152,3 +152,14 @@ def test_evaluate_cli_can_put_the_deployment_randomization_on(tiny_model, tmp_pa
     short = json.loads(j.read_text())
     assert short["max_steps"] == 3 and short["mean_episode_length"] <= 3  # the time limit overridden
     assert main(["evaluate", "--policy", str(out), "--maps", str(lake_dir), "--episodes", "4", "--max-steps", "0"]) == 2
+    # --set: one field on top of the named randomization (the rest stays the deployment's), or of the policy's own world.
+    j = tmp_path / "set.json"
+    base = ["evaluate", "--policy", str(out), "--maps", str(lake_dir), "--episodes", "4", "--json", str(j)]
+    main(base + ["--randomization", "deployment", "--set", "randomization.gnss_noise_m=0.05", "--set", "randomization.sbes_noise_m=[0.08, 0.08]"])
+    rz = json.loads(j.read_text())["randomization"]
+    assert rz["gnss_noise_m"] == 0.05 and rz["sbes_noise_m"] == [0.08, 0.08] and rz["compass"] and rz["latency_mean_s"] == 0.05
+    main(base + ["--set", "randomization.gnss_noise_m=0.1"])
+    rz = json.loads(j.read_text())["randomization"]
+    assert rz["gnss_noise_m"] == 0.1 and not rz["compass"] and rz["latency_mean_s"] == 0.0
+    assert main(base + ["--set", "randomization.gnss_noise=0.1"]) == 2  # no such field: refused, named
+    assert main(base + ["--set", "gnss_noise_m"]) == 2

@@ -97,7 +97,9 @@ def cmd_train(a) -> int:
 
 
 def cmd_evaluate(a) -> int:
-    from .evaluate import evaluate, write_episodes_csv
+    import yaml
+
+    from .evaluate import evaluate, merge_config, write_episodes_csv
 
     overrides = {"randomization": a.randomization} if a.randomization else {}
     if a.max_steps is not None:
@@ -105,7 +107,21 @@ def cmd_evaluate(a) -> int:
             print(f"--max-steps: must be >= 1, got {a.max_steps}", file=sys.stderr)
             return 2
         overrides["max_steps"] = a.max_steps
-    res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides)
+    for item in a.set:
+        key, sep, raw = item.partition("=")
+        parts = key.strip().split(".")
+        if not sep or not all(parts):
+            print(f"--set {item!r}: expected KEY=VALUE with a dotted world-config key, e.g. randomization.gnss_noise_m=0.05", file=sys.stderr)
+            return 2
+        one = yaml.safe_load(raw)
+        for part in reversed(parts):
+            one = {part: one}
+        overrides = merge_config(overrides, one)  # a named --randomization is expanded to its fields first
+    try:
+        res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides)
+    except (TypeError, ValueError) as e:
+        print(f"evaluate: {e}", file=sys.stderr)
+        return 2
     _write_json(a.json, res)
     if a.json:
         csv_path = Path(a.json).with_suffix(".episodes.csv")
@@ -237,6 +253,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="override the policy's training world: none, deployment (what the boat with its compass sees) or deployment_no_compass",
     )
     v.add_argument("--max-steps", type=int, help="episode time limit in steps (default: the policy's training world, 400 = 80 s)")
+    v.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="any world-config field, dotted, the value as YAML (repeatable): e.g. randomization.gnss_noise_m=0.05, mixer.slew_per_s=4, randomization.sbes_noise_m=[0.08,0.08]",
+    )
     v.set_defaults(func=cmd_evaluate)
 
     x = sub.add_parser("export", help="SB3 SAC model -> ONNX (checked against the SB3 actor)")

@@ -45,10 +45,36 @@ def _policy_and_config(policy: str, config_overrides: dict | None):
     return (lambda w: onnx(w.obs)), cfg
 
 
+def merge_config(base: dict, overrides: dict) -> dict:
+    """``overrides`` on top of a world config, mapping into mapping: a
+    ``randomization`` given by name in either is expanded to its fields first,
+    so ``{"randomization": {"gnss_noise_m": 0.05}}`` changes that one field of
+    whatever the base has (named or not) and leaves the rest."""
+    from dataclasses import asdict
+
+    from .config import NAMED_RANDOMIZATIONS, RandomizationConfig
+
+    def fields_of(value):
+        if isinstance(value, str) and value in NAMED_RANDOMIZATIONS:
+            return asdict(NAMED_RANDOMIZATIONS[value] or RandomizationConfig())
+        return value
+
+    out = dict(base)
+    for key, value in overrides.items():
+        old = out.get(key)
+        if key == "randomization" and isinstance(value, dict):
+            old = fields_of(old)
+        if isinstance(value, dict) and isinstance(old, dict):
+            out[key] = merge_config(old, value)
+        else:
+            out[key] = value
+    return out
+
+
 def evaluate(policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, config_overrides: dict | None = None, progress: bool = True) -> tuple[dict, dict]:
     fn, cfg = _policy_and_config(policy, config_overrides)
     cfg.update({"maps_dir": str(maps_dir), "max_maps": None})
-    cfg.update(config_overrides or {})
+    cfg = merge_config(cfg, config_overrides or {})
     maps = MapSet.from_dir(maps_dir, progress=progress)
     n = min(100, episodes)
     world = BoatWorld(n, cfg, seed=spaced_seed(seed, n), maps=maps)
