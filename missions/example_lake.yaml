@@ -31,7 +31,9 @@ geofence:
 # The policy (an ONNX file exported by `python -m training export`).
 policy: ../models/default.onnx
 
-# The GP belief (the paper's defaults; metres). Must match what the policy was trained with.
+# The GP belief (metres). Unset fields are what the policy was trained with (the settings
+# exported with it); a field set here overrides that -- the policy then sees a belief it
+# did not learn on, so change one only on purpose (e.g. sigma_sbes_m for another sounder).
 belief:
   cell_size_m: 1.0
   lengthscale_m: 3.0

@@ -376,6 +376,13 @@ def policy_problems(policy: Path) -> list[str]:
         return [f"policy: {e}"]
     if obs.size != pol.obs_size:
         return [f"policy: expects observations of size {pol.obs_size}, but variant {variant!r} with {obs.n_frames} frames builds {obs.size}"]
+    import dataclasses
+
+    from .belief import BeliefConfig
+
+    unknown = sorted(set(wc.get("belief") or {}) - {f.name for f in dataclasses.fields(BeliefConfig)})
+    if unknown:
+        return [f"policy: trained with belief settings this companion does not have ({', '.join(unknown)}): update the companion"]
     if obs.spec.gradients not in ("belief", "true", None):
         return [f"policy: variant {variant!r} needs an estimator the boat does not run"]
     if obs.spec.gradients == "true":

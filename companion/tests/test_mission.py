@@ -42,6 +42,8 @@ def test_the_belief_is_the_policys_trained_one_with_the_missions_entries_on_top(
     assert not load_mission(write(tmp_path, GOOD)).belief.extrapolation  # gp_plain never does, as in training
     make_policy(tmp_path / "policy.onnx", variant="gp")  # exported without belief settings: the defaults
     assert load_mission(write(tmp_path, GOOD)).belief.extrapolation_baseline_m == 0.0
+    make_policy(tmp_path / "policy.onnx", variant="gp", belief={"extrapolation_horizon_s": 2.0})  # from a newer trainer
+    assert any("extrapolation_horizon_s" in p and "update the companion" in p for p in problems(tmp_path, GOOD))
 
 
 def test_a_good_mission_loads_into_typed_settings(tmp_path, policy_file):
