@@ -163,3 +163,21 @@ def test_evaluate_cli_can_put_the_deployment_randomization_on(tiny_model, tmp_pa
     assert rz["gnss_noise_m"] == 0.1 and not rz["compass"] and rz["latency_mean_s"] == 0.0
     assert main(base + ["--set", "randomization.gnss_noise=0.1"]) == 2  # no such field: refused, named
     assert main(base + ["--set", "gnss_noise_m"]) == 2
+
+
+def test_probe_error_feeds_every_shadow_belief_the_worlds_readings(tiny_model, tmp_path, lake_dir):
+    """The shadow with the world's own settings gives exactly the world's errors;
+    a 1 m baseline, other ones; the CLI writes them with the randomization used."""
+    import json
+
+    from training.cli import main
+    from training.probe_error import probe_errors
+
+    out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
+    res = probe_errors(str(out), str(lake_dir), baselines=(0.0, 1.0), boats=8, steps=60)
+    by = res["by_baseline"]
+    assert by["0"] == by["world"] and by["1"] != by["0"]
+    assert by["0"]["samples"] > 50 and all(np.isfinite(v) for v in by["1"].values())
+    j = tmp_path / "probe.json"
+    assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--set", "randomization.gnss_noise_m=0.05", "--json", str(j)]) == 0
+    assert json.loads(j.read_text())["randomization"]["gnss_noise_m"] == 0.05

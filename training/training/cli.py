@@ -67,6 +67,18 @@ def cmd_gp_vs_exact(a) -> int:
     return 0
 
 
+def cmd_probe_error(a) -> int:
+    from .probe_error import probe_errors
+
+    try:
+        res = probe_errors(a.policy, a.maps, baselines=a.baselines, boats=a.boats, steps=a.steps, seed=a.seed, config_overrides=_world_overrides(a))
+    except (TypeError, ValueError) as e:
+        print(f"probe-error: {e}", file=sys.stderr)
+        return 2
+    _write_json(a.json, res)
+    return 0
+
+
 def cmd_demo(a) -> int:
     from .demo import run_demo
 
@@ -96,28 +108,36 @@ def cmd_train(a) -> int:
     return 0
 
 
-def cmd_evaluate(a) -> int:
+def _world_overrides(a) -> dict:
+    """--randomization and every --set KEY=VALUE as world-config overrides
+    (ValueError on a malformed one)."""
     import yaml
 
-    from .evaluate import evaluate, merge_config, write_episodes_csv
+    from .evaluate import merge_config
 
     overrides = {"randomization": a.randomization} if a.randomization else {}
-    if a.max_steps is not None:
-        if a.max_steps < 1:
-            print(f"--max-steps: must be >= 1, got {a.max_steps}", file=sys.stderr)
-            return 2
-        overrides["max_steps"] = a.max_steps
     for item in a.set:
         key, sep, raw = item.partition("=")
         parts = key.strip().split(".")
         if not sep or not all(parts):
-            print(f"--set {item!r}: expected KEY=VALUE with a dotted world-config key, e.g. randomization.gnss_noise_m=0.05", file=sys.stderr)
-            return 2
+            raise ValueError(f"--set {item!r}: expected KEY=VALUE with a dotted world-config key, e.g. randomization.gnss_noise_m=0.05")
         one = yaml.safe_load(raw)
         for part in reversed(parts):
             one = {part: one}
         overrides = merge_config(overrides, one)  # a named --randomization is expanded to its fields first
+    return overrides
+
+
+def cmd_evaluate(a) -> int:
+    from .evaluate import evaluate, write_episodes_csv
+
+    if a.max_steps is not None and a.max_steps < 1:
+        print(f"--max-steps: must be >= 1, got {a.max_steps}", file=sys.stderr)
+        return 2
     try:
+        overrides = _world_overrides(a)
+        if a.max_steps is not None:
+            overrides["max_steps"] = a.max_steps
         res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides)
     except (TypeError, ValueError) as e:
         print(f"evaluate: {e}", file=sys.stderr)
@@ -180,6 +200,16 @@ def cmd_sweep(a) -> int:
     if failed:
         print(f"failed: {', '.join(failed)}", file=sys.stderr)
     return 1 if failed else 0
+
+
+def _world_args(p) -> None:
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="any world-config field, dotted, the value as YAML (repeatable): e.g. randomization.gnss_noise_m=0.05, mixer.slew_per_s=4, randomization.sbes_noise_m=[0.08,0.08]",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -253,14 +283,20 @@ def build_parser() -> argparse.ArgumentParser:
         help="override the policy's training world: none, deployment (what the boat with its compass sees) or deployment_no_compass",
     )
     v.add_argument("--max-steps", type=int, help="episode time limit in steps (default: the policy's training world, 400 = 80 s)")
-    v.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="any world-config field, dotted, the value as YAML (repeatable): e.g. randomization.gnss_noise_m=0.05, mixer.slew_per_s=4, randomization.sbes_noise_m=[0.08,0.08]",
-    )
+    _world_args(v)
     v.set_defaults(func=cmd_evaluate)
+
+    pe = sub.add_parser("probe-error", help="the belief's probe gradients against the true map's, per extrapolation baseline, on the same readings")
+    pe.add_argument("--policy", required=True, help="the ONNX policy that drives the boats (a belief variant)")
+    pe.add_argument("--maps", default="data/maps/test")
+    pe.add_argument("--baselines", type=float, nargs="+", default=[0.0, 1.0], help="extrapolation_baseline_m of each shadow belief (m)")
+    pe.add_argument("--boats", type=int, default=100)
+    pe.add_argument("--steps", type=int, default=400)
+    pe.add_argument("--seed", type=int, default=0)
+    pe.add_argument("--json")
+    pe.add_argument("--randomization", choices=("none", "deployment", "deployment_no_compass"), help="override the policy's training world")
+    _world_args(pe)
+    pe.set_defaults(func=cmd_probe_error)
 
     x = sub.add_parser("export", help="SB3 SAC model -> ONNX (checked against the SB3 actor)")
     x.add_argument("--model", required=True)

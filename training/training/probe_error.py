@@ -1,0 +1,79 @@
+"""How far the belief's probe gradients are from the true ones, for several
+belief settings on the very same readings.
+
+    python -m training probe-error --policy models/default.onnx --maps data/maps/test \\
+        --randomization deployment --set randomization.gnss_noise_m=0.05 --baselines 0 0.5 1
+
+The policy drives the boats in the world its settings (and the overrides)
+describe; every echosounder reading the world's belief receives, at the
+position the boat believes it was taken, also goes into one shadow belief per
+``extrapolation_baseline_m``. After each step, for the boats under way
+(faster than ``moving_mps``), the four probe gradients ``(mu(probe) - z) / d``
+of each shadow are compared with the true map's at the true position. So the
+settings are judged on the observation they would give, without training a
+policy for each.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from companion.belief import GPBelief
+from companion.observation import DIRECTIONS, belief_features
+
+from .mapset import MapSet
+from .world import BoatWorld, spaced_seed
+
+
+def probe_errors(
+    policy: str, maps_dir: str, baselines=(0.0, 1.0), boats: int = 100, steps: int = 400, seed: int = 0, config_overrides: dict | None = None, moving_mps: float = 0.3
+) -> dict:
+    from companion.policy import OnnxPolicy
+
+    from .evaluate import merge_config
+
+    onnx = OnnxPolicy(policy)
+    cfg = merge_config(dict(onnx.world_config or {}, maps_dir=str(maps_dir), max_maps=None), config_overrides or {})
+    world = BoatWorld(boats, cfg, seed=spaced_seed(seed, boats), maps=MapSet.from_dir(maps_dir))
+    if world.belief is None:
+        raise ValueError(f"variant {world.cfg.variant!r} has no belief to compare")
+    shadows = {float(b): GPBelief(dataclasses.replace(world.cfg.belief, extrapolation_baseline_m=float(b)), world.belief_shape, boats) for b in baselines}
+    update, reset = world.belief.update, world.belief.reset
+
+    def both_update(xy, z):
+        update(xy, z)
+        for b in shadows.values():
+            b.update(xy, z)
+
+    def both_reset(mask=None):
+        reset(mask)
+        for b in shadows.values():
+            b.reset(mask)
+
+    world.belief.update, world.belief.reset = both_update, both_reset
+    world.reset()
+    errors = {b: [] for b in shadows}
+    errors["world"] = []  # the world's own belief (the policy's settings), as a check: its baseline's shadow must equal it
+    rows = np.arange(boats)
+    d = world.obs_cfg.probe_distance_m
+    for _ in range(steps):
+        world.step(onnx(world.obs), auto_reset=True)
+        # After an auto-reset a boat's belief and state are its new episode's: its first sample, as the policy sees it.
+        known_xy = world.state.xy() + world.noise_gnss[rows, world.steps]
+        heading = world.gnss_heading if (world.cfg.randomization.gnss_heading or world.cfg.randomization.compass) else world.state.psi
+        true = world.true_gradients(world.state.xy())
+        keep = (np.hypot(world.state.u, world.state.v) > moving_mps) & np.isfinite(true).all(axis=1)
+        for b, belief in [*shadows.items(), ("world", world.belief)]:
+            grads, _ = belief_features(belief, known_xy, heading, world.depth_reading, d, None)
+            errors[b].append(np.abs(grads - true)[keep])
+    out = {"policy": str(policy), "maps_dir": str(maps_dir), "boats": boats, "steps": steps, "randomization": dataclasses.asdict(world.cfg.randomization), "by_baseline": {}}
+    for b, e in errors.items():
+        e = np.concatenate(e)
+        out["by_baseline"][b if isinstance(b, str) else f"{b:g}"] = {
+            "samples": int(len(e)),
+            **{f"median_{name}": round(float(np.median(e[:, k])), 4) for k, name in enumerate(DIRECTIONS)},
+            **{f"p90_{name}": round(float(np.percentile(e[:, k], 90)), 4) for k, name in enumerate(DIRECTIONS)},
+        }
+    return out
