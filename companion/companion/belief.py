@@ -151,7 +151,7 @@ class GPBelief:
         self.prev_xy = np.empty((n, 2), dtype=np.float64)
         self.prev_z = np.empty(n, dtype=np.float64)
         self.has_prev = np.empty(n, dtype=bool)
-        # The last readings, newest first (for extrapolation_baseline_m > 0).
+        # The last readings, newest first (kept only with extrapolation_baseline_m > 0).
         self.hist_xy = np.zeros((n, EXTRAPOLATION_HISTORY, 2), dtype=np.float64)
         self.hist_z = np.zeros((n, EXTRAPOLATION_HISTORY), dtype=np.float64)
         self.hist_len = np.zeros(n, dtype=np.int64)
@@ -194,11 +194,12 @@ class GPBelief:
         self.prev_xy[valid] = xy[valid]
         self.prev_z[valid] = z[valid]
         self.has_prev |= valid
-        self.hist_xy[valid, 1:] = self.hist_xy[valid, :-1]
-        self.hist_z[valid, 1:] = self.hist_z[valid, :-1]
-        self.hist_xy[valid, 0] = xy[valid]
-        self.hist_z[valid, 0] = z[valid]
-        self.hist_len[valid] = np.minimum(self.hist_len[valid] + 1, EXTRAPOLATION_HISTORY)
+        if self.cfg.extrapolation_baseline_m > 0:
+            self.hist_xy[valid, 1:] = self.hist_xy[valid, :-1]
+            self.hist_z[valid, 1:] = self.hist_z[valid, :-1]
+            self.hist_xy[valid, 0] = xy[valid]
+            self.hist_z[valid, 0] = z[valid]
+            self.hist_len[valid] = np.minimum(self.hist_len[valid] + 1, EXTRAPOLATION_HISTORY)
 
     def _in_grid(self, xy: np.ndarray) -> np.ndarray:
         h, w = self.shape

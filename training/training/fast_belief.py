@@ -111,14 +111,15 @@ def _update(mean, var, conf, num, observed, den, cell_kernel, prev_xy, prev_z, h
         prev_xy[b, 1] = py
         prev_z[b] = zb
         has_prev[b] = True
-        for k in range(depth - 1, 0, -1):
-            hist_xy[b, k, 0] = hist_xy[b, k - 1, 0]
-            hist_xy[b, k, 1] = hist_xy[b, k - 1, 1]
-            hist_z[b, k] = hist_z[b, k - 1]
-        hist_xy[b, 0, 0] = px
-        hist_xy[b, 0, 1] = py
-        hist_z[b, 0] = zb
-        hist_len[b] = min(hist_len[b] + 1, depth)
+        if baseline > 0.0:
+            for k in range(depth - 1, 0, -1):
+                hist_xy[b, k, 0] = hist_xy[b, k - 1, 0]
+                hist_xy[b, k, 1] = hist_xy[b, k - 1, 1]
+                hist_z[b, k] = hist_z[b, k - 1]
+            hist_xy[b, 0, 0] = px
+            hist_xy[b, 0, 1] = py
+            hist_z[b, 0] = zb
+            hist_len[b] = min(hist_len[b] + 1, depth)
 
 
 @nb.njit(parallel=True, cache=True)
