@@ -34,6 +34,7 @@ from mission import pick_episode, run  # noqa: E402
 
 from companion.policy import OnnxPolicy  # noqa: E402
 from training.config import WorldConfig  # noqa: E402
+from training.evaluate import merge_config  # noqa: E402
 from training.mapset import MapSet  # noqa: E402
 from training.world import SUCCESS, BoatWorld  # noqa: E402
 
@@ -64,8 +65,7 @@ def simulate(
     if randomization:
         cfg["randomization"] = randomization  # "deployment": what the boat sees, whatever the policy trained in
     if gnss_noise_m is not None:
-        rz = dataclasses.asdict(WorldConfig.from_any(dict(cfg, maps_dir="unused")).randomization)
-        cfg["randomization"] = dict(rz, gnss_noise_m=float(gnss_noise_m))
+        cfg = merge_config(cfg, {"randomization": {"gnss_noise_m": float(gnss_noise_m)}})
     if slew_per_s is not None:
         cfg["mixer"] = dict(cfg.get("mixer") or {}, slew_per_s=float(slew_per_s))
     _, start, target, heading, _ = pick_episode(one, 0, seed)
@@ -108,8 +108,9 @@ def _randomization(policy: OnnxPolicy, randomization: str | None, gnss_noise_m: 
     cfg = dict(policy.world_config or {}, maps_dir="unused")
     if randomization:
         cfg["randomization"] = randomization
-    rz = dataclasses.asdict(WorldConfig.from_any(cfg).randomization)
-    return rz if gnss_noise_m is None else dict(rz, gnss_noise_m=float(gnss_noise_m))
+    if gnss_noise_m is not None:
+        cfg = merge_config(cfg, {"randomization": {"gnss_noise_m": float(gnss_noise_m)}})
+    return dataclasses.asdict(WorldConfig.from_any(cfg).randomization)
 
 
 def loop_end(row: dict) -> str:

@@ -203,6 +203,12 @@ def cmd_sweep(a) -> int:
 
 
 def _world_args(p) -> None:
+    """--randomization and --set: the world a policy runs in, on top of its training world's."""
+    p.add_argument(
+        "--randomization",
+        choices=("none", "deployment", "deployment_no_compass"),
+        help="override the policy's training world: none, deployment (what the boat with its compass sees) or deployment_no_compass",
+    )
     p.add_argument(
         "--set",
         action="append",
@@ -277,11 +283,6 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--episodes", type=int, default=1000)
     v.add_argument("--seed", type=int, default=0, help="another seed, other episodes (none shared with seed 0's)")
     v.add_argument("--json", help="metrics here, and every episode in the .episodes.csv beside it")
-    v.add_argument(
-        "--randomization",
-        choices=("none", "deployment", "deployment_no_compass"),
-        help="override the policy's training world: none, deployment (what the boat with its compass sees) or deployment_no_compass",
-    )
     v.add_argument("--max-steps", type=int, help="episode time limit in steps (default: the policy's training world, 400 = 80 s)")
     _world_args(v)
     v.set_defaults(func=cmd_evaluate)
@@ -294,7 +295,6 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument("--steps", type=int, default=400)
     pe.add_argument("--seed", type=int, default=0)
     pe.add_argument("--json")
-    pe.add_argument("--randomization", choices=("none", "deployment", "deployment_no_compass"), help="override the policy's training world")
     _world_args(pe)
     pe.set_defaults(func=cmd_probe_error)
 
