@@ -106,20 +106,22 @@ def test_latency_and_jitter_50_30_ms_land_on_the_firmware_clock_and_the_mission_
     assert s["outcome"] == "success" or "Ctrl-C" in s["reason"] or s["reason"], out
 
 
-def test_gnss_position_error_reaches_the_companion_and_without_it_the_fix_is_within_2_cm(tmp_path, lakes):
+def test_gnss_position_error_reaches_the_companion_its_log_measures_it_and_without_it_the_fix_is_within_2_cm(tmp_path, lakes):
     """The world's GNSS fault (Faults.gnss_noise_m, the simulator's
     randomization.gnss_noise_m) is what the companion logs as its position; the
     sentences themselves (minutes to five decimals, a u-blox's default) carry the
-    position to about a centimetre through the firmware's NMEA parser."""
+    position to about a centimetre through the firmware's NMEA parser; `companion
+    gnss-noise` reads the error back off the log."""
+    from companion.offline import gnss_noise
     from companion.runlog import read_samples
 
-    errors = {}
-    for noise in (0.0, 0.25):
+    errors, estimates = {}, {}
+    for noise in (0.0, 0.1):
         d = tmp_path / f"noise{noise}"
         d.mkdir()
         f = Flight(d, lakes, 2, Faults(gnss_noise_m=noise))
         try:
-            assert f.world.wait_until(lambda w: (w.armed_at is not None and w.time_s > w.armed_at + 8) or f.proc.poll() is not None, 60)
+            assert f.world.wait_until(lambda w: (w.armed_at is not None and w.time_s > w.armed_at + 30) or f.proc.poll() is not None, 60)
         finally:
             if f.proc.poll() is None:
                 f.proc.send_signal(signal.SIGINT)
@@ -131,8 +133,11 @@ def test_gnss_position_error_reaches_the_companion_and_without_it_the_fix_is_wit
         # A sample at firmware time t carries the fix sent at t (both on the 200 ms grid).
         e = [(float(r["x_m"]) - track[round(int(r["time_us"]) / 1e6, 2)][0], float(r["y_m"]) - track[round(int(r["time_us"]) / 1e6, 2)][1]) for r in rows]
         errors[noise] = e
+        estimates[noise] = gnss_noise(run_dir)  # what a user reads off the log, knowing no truth
     assert np.abs(np.array(errors[0.0])).max() < 0.02
-    assert np.std(np.array(errors[0.25])) == pytest.approx(0.25, rel=0.3)
+    assert np.std(np.array(errors[0.1])) == pytest.approx(0.1, rel=0.2)
+    assert estimates[0.0]["fix_period_s"] == 0.2 and estimates[0.0]["gnss_noise_m"] < 0.01  # the sentences' 1.9 cm steps
+    assert estimates[0.1]["fixes"] >= 100 and estimates[0.1]["gnss_noise_m"] == pytest.approx(np.std(np.array(errors[0.1])), rel=0.2)
 
 
 def test_companion_killed_thrusters_neutral_within_the_firmware_timeouts(tmp_path, lakes):

@@ -4,6 +4,7 @@
     companion run --mission lake.yaml  run it
     companion replay RUN_DIR           re-run belief and policy on a run's log
     companion survey RUN_DIR --out map.npz   the bathymetry the boat built
+    companion gnss-noise RUN_DIR       the receiver's fix-to-fix position error the log shows
     companion bench --policy P.onnx    per-sample compute and memory
 """
 
@@ -65,6 +66,22 @@ def cmd_survey(a) -> int:
     from .offline import survey
 
     print(json.dumps(survey(a.run_dir, a.out, a.min_confidence), indent=2))
+    return 0
+
+
+def cmd_gnss_noise(a) -> int:
+    import json
+
+    from .offline import gnss_noise
+
+    res = gnss_noise(a.run_dir)
+    print(json.dumps(res, indent=2))
+    print(
+        f"per-fix GNSS error ~{100 * res['gnss_noise_m']:.1f} cm per axis: evaluate a policy at it with "
+        f"`python -m training evaluate ... --set randomization.gnss_noise_m={res['gnss_noise_m']:g}` "
+        "(docs/training.md, 'GNSS position error')",
+        file=sys.stderr,
+    )
     return 0
 
 
@@ -144,6 +161,9 @@ def build_parser() -> argparse.ArgumentParser:
     sv.add_argument("--out", required=True, help="the .npz to write (the project's map format)")
     sv.add_argument("--min-confidence", type=float, default=0.05, help="cells below this confidence are unknown (NaN)")
     sv.set_defaults(func=cmd_survey)
+    gn = sub.add_parser("gnss-noise", help="the GNSS fix-to-fix position error a run's log shows (the simulator's gnss_noise_m)")
+    gn.add_argument("run_dir")
+    gn.set_defaults(func=cmd_gnss_noise)
     st = sub.add_parser("status", help="one screen: link, GNSS fix, echosounder rate and jitter, failsafes, parameters")
     st.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
     st.add_argument("--seconds", type=float, default=3.0)

@@ -1,5 +1,5 @@
-"""Work on a finished run: ``companion replay RUN_DIR`` and ``companion survey RUN_DIR``,
-and the compute benchmark ``companion bench``."""
+"""Work on a finished run: ``companion replay RUN_DIR``, ``companion survey RUN_DIR``
+and ``companion gnss-noise RUN_DIR``, and the compute benchmark ``companion bench``."""
 
 from __future__ import annotations
 
@@ -55,6 +55,62 @@ def replay(run_dir: str | Path, policy: str | Path | None = None) -> dict:
                 diffs.append(float(np.abs(step.action - logged).max()))
             f.write(f"{r['seq']},{logged[0]:.4f},{logged[1]:.4f},{step.action[0]:.4f},{step.action[1]:.4f}\n")
     return {"samples": len(rows), "max_action_difference": max(diffs) if diffs else 0.0, "replay_csv": str(out)}
+
+
+GNSS_MIN_FIXES = 30
+
+
+def gnss_noise(run_dir: str | Path) -> dict:
+    """The GNSS receiver's fix-to-fix position error (per axis, metres) from a run's log.
+
+    The simulator's ``randomization.gnss_noise_m`` is this figure: independent
+    Gaussian error on each fix. A boat's track is smooth over a second, so the
+    third difference of successive fixes, x[k+3] - 3 x[k+2] + 3 x[k+1] - x[k],
+    is the noise's (variance 20 sigma^2 for independent errors) plus the
+    track's jerk times dt^3 (a few millimetres at 5 Hz). The estimate is the
+    RMS of those differences within 4 robust deviations (median absolute
+    deviation) of their median, over runs of fixes evenly spaced in time; a
+    fix the firmware repeated in two samples counts once. Slow error (a
+    receiver's metre-level wander over minutes) does not show, and does not
+    matter to the belief: it moves the boat and its readings together.
+    """
+    rows = read_samples(Path(run_dir))
+    if rows and "fix_time_us" not in rows[0]:
+        raise ValueError(f"{run_dir}: samples.csv has no fix_time_us column (logged by companions since 2026-12-15)")
+    fixes: list[tuple[int, float, float]] = []
+    for r in rows:
+        if int(r["fix_type"] or 0) < 2:
+            continue
+        t = int(r["fix_time_us"])
+        if fixes and t <= fixes[-1][0]:
+            continue  # the same fix again (or the firmware's clock restarted)
+        fixes.append((t, float(r["x_m"]), float(r["y_m"])))
+    if len(fixes) < GNSS_MIN_FIXES:
+        raise ValueError(f"{run_dir}: {len(fixes)} GNSS fixes logged; at least {GNSS_MIN_FIXES} needed")
+    t = np.array([f[0] for f in fixes], dtype=np.float64) * 1e-6
+    xy = np.array([(f[1], f[2]) for f in fixes])
+    dt = np.diff(t)
+    period = float(np.median(dt))
+    even = np.abs(dt - period) <= 0.2 * period  # a gap or a late fix breaks the run
+    d3 = []
+    for k in range(len(xy) - 3):
+        if even[k : k + 3].all():
+            d3.append(xy[k + 3] - 3 * xy[k + 2] + 3 * xy[k + 1] - xy[k])
+    if len(d3) < GNSS_MIN_FIXES - 3:
+        raise ValueError(f"{run_dir}: only {len(d3)} runs of four evenly spaced fixes (period {period:.3f} s); at least {GNSS_MIN_FIXES - 3} needed")
+    d3 = np.array(d3)
+    dev = np.abs(d3 - np.median(d3, axis=0))
+    spread = 1.4826 * np.median(dev, axis=0)  # robust: a turn's jerk or a glitched fix does not set it
+    keep = dev <= 4.0 * np.maximum(spread, 1e-9)
+    sigma = np.array([math.sqrt(np.mean(d3[keep[:, a], a] ** 2) / 20.0) for a in range(2)])  # then the RMS of the rest
+    return {
+        "fixes": len(fixes),
+        "fix_period_s": round(period, 4),
+        "differences_used": len(d3),
+        "sigma_x_m": round(float(sigma[0]), 4),
+        "sigma_y_m": round(float(sigma[1]), 4),
+        "gnss_noise_m": round(float(np.sqrt(np.mean(sigma**2))), 4),
+    }
 
 
 def _course(r: dict) -> float:

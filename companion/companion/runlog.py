@@ -28,6 +28,7 @@ BASE_COLUMNS = [
     "compass_deg",
     "speed_mps",
     "fix_type",
+    "fix_time_us",
     "depth_m",
     "depth_fresh",
     "reading_x_m",

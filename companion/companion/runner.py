@@ -239,6 +239,7 @@ class MissionRun:
                 "compass_deg": repr(float("nan") if compass is None else compass),
                 "speed_mps": repr(float(s.speed_mps)),
                 "fix_type": s.fix_type,
+                "fix_time_us": s.fix_time_us,
                 "depth_m": repr(float(s.depth_m)),
                 "depth_fresh": s.depth_fresh,
                 "reading_x_m": repr(float(reading_xy[0])),
