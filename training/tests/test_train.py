@@ -489,3 +489,17 @@ def test_report_runs_table_sets_the_best_held_out_evaluation_beside_the_test(tmp
     assert "| `privileged__paper__0__20260101-100000` | privileged | 200,000 | 2 | 70.0 % | 70.0 % (0.2 M) | 70.0 % | — |" in lines
     # best - test: 10 and 30 points (mean 20, std 14.1); test - 2nd half: 0 and -10 (mean -5, std 7.1)
     assert "Over the 2 runs with a test and some success: the best held-out evaluation is 20.0 ± 14.1 points above the test of that snapshot, and the test 5.0 ± 7.1 points below the mean" in md
+
+
+def test_best_by_keeps_the_safer_snapshot_when_asked():
+    """The held-out rows of gp__deployment-asym-gnss__0 at 850 k and 1.55 M: by
+    success the later one wins (59 % vs 57 %), by success less depth breaks the
+    earlier (57 - 21 = 36 points against 59 - 27 = 32)."""
+    early = {"success_rate": "0.57", "depth_break_rate": "0.21"}  # as eval.csv gives them back
+    late = {"success_rate": 0.59, "depth_break_rate": 0.27}
+    by_success = TrainConfig()
+    safe = TrainConfig(best_by="success_minus_depth_breaks")
+    assert by_success.score(late) > by_success.score(early)
+    assert safe.score(early) == pytest.approx(0.36) and safe.score(late) == pytest.approx(0.32)
+    with pytest.raises(ValueError, match="best_by"):
+        TrainConfig(best_by="depth_breaks")

@@ -85,6 +85,12 @@ class SACLagSettings:
     """Episodes in the moving mean J_c."""
 
 
+BEST_BY = {
+    "success": lambda r: float(r["success_rate"]),
+    "success_minus_depth_breaks": lambda r: float(r["success_rate"]) - float(r["depth_break_rate"]),
+}
+
+
 @dataclass
 class TrainConfig:
     name: str = "default"
@@ -125,9 +131,21 @@ class TrainConfig:
     own stochastic policy -- with ``init_model``, the buffer is filled with the
     loaded policy's behaviour in the new world before its critic is trained)."""
 
+    best_by: str = "success"
+    """Which held-out evaluation ``best_model.zip`` keeps: "success" (the
+    highest success rate) or "success_minus_depth_breaks" (the highest success
+    rate less the depth-break rate: a snapshot that wins by breaking depth more
+    often does not replace a safer one)."""
+
     def __post_init__(self) -> None:
         if self.warmup not in ("random", "policy"):
             raise ValueError(f"warmup: expected 'random' or 'policy', got {self.warmup!r}")
+        if self.best_by not in BEST_BY:
+            raise ValueError(f"best_by: expected one of {sorted(BEST_BY)}, got {self.best_by!r}")
+
+    def score(self, res: dict) -> float:
+        """The held-out evaluation's score that ``best_by`` ranks snapshots by."""
+        return BEST_BY[self.best_by](res)
 
     @property
     def variant(self) -> str:
@@ -214,7 +232,7 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
     class EvalAndCheckpoint(BaseCallback):
         def __init__(self):
             super().__init__()
-            self.best = -1.0
+            self.best = -2.0
             self.next_eval = 0
             self.next_ckpt = 0
 
@@ -223,7 +241,7 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
             self.next_eval = (n // cfg.eval_every_steps + 1) * cfg.eval_every_steps
             self.next_ckpt = (n // cfg.checkpoint_every_steps + 1) * cfg.checkpoint_every_steps
             rows = _eval_rows(run_dir / "eval.csv")
-            self.best = max([float(r["success_rate"]) for r in rows] or [-1.0])
+            self.best = max([cfg.score(r) for r in rows] or [-2.0])
             self.wall_offset = float(rows[-1]["wall_s"]) if rows else 0.0
 
         def _on_step(self):
@@ -241,8 +259,8 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
                     if new:
                         w.writeheader()
                     w.writerow({"timesteps": n, "wall_s": round(self.wall_offset + time.time() - start_time, 1), **{k: round(v, 4) for k, v in res.items()}})
-                if res["success_rate"] > self.best:
-                    self.best = res["success_rate"]
+                if cfg.score(res) > self.best:
+                    self.best = cfg.score(res)
                     self.model.save(run_dir / "best_model.zip")
                 tqdm.write(f"[{n:,} steps] eval: success {res['success_rate']:.3f}, depth breaks {res['depth_break_rate']:.3f} ({time.time() - t0:.0f} s)")
             if n >= self.next_ckpt:
