@@ -82,8 +82,8 @@ def gnss_noise(run_dir: str | Path) -> dict:
         if int(r["fix_type"] or 0) < 2:
             continue
         t = int(r["fix_time_us"])
-        if fixes and t <= fixes[-1][0]:
-            continue  # the same fix again (or the firmware's clock restarted)
+        if fixes and t == fixes[-1][0]:
+            continue  # the same fix again in the next sample
         fixes.append((t, float(r["x_m"]), float(r["y_m"])))
     if len(fixes) < GNSS_MIN_FIXES:
         raise ValueError(f"{run_dir}: {len(fixes)} GNSS fixes logged; at least {GNSS_MIN_FIXES} needed")
@@ -91,7 +91,7 @@ def gnss_noise(run_dir: str | Path) -> dict:
     xy = np.array([(f[1], f[2]) for f in fixes])
     dt = np.diff(t)
     period = float(np.median(dt))
-    even = np.abs(dt - period) <= 0.2 * period  # a gap or a late fix breaks the run
+    even = np.abs(dt - period) <= 0.2 * period  # a gap, a late fix or a firmware restart (time going back) breaks the run
     d3 = []
     for k in range(len(xy) - 3):
         if even[k : k + 3].all():

@@ -101,6 +101,11 @@ def test_gnss_noise_counts_a_repeated_fix_once_and_skips_gaps(tmp_path):
     gap = gnss_noise(_log(tmp_path / "gap", t[keep], noisy[keep]))
     assert gap["fixes"] == 590 and gap["differences_used"] == plain["differences_used"] - 13
     assert gap["gnss_noise_m"] == pytest.approx(plain["gnss_noise_m"], rel=0.05)
+    # The firmware rebooted half-way (its clock starts again): both halves count, not the step between.
+    restarted = t.copy()
+    restarted[300:] -= t[300] - 1.0
+    reboot = gnss_noise(_log(tmp_path / "reboot", restarted, noisy))
+    assert reboot["fixes"] == 600 and reboot["differences_used"] == plain["differences_used"] - 3
 
 
 def test_gnss_noise_refuses_a_log_too_short_or_without_fix_times(tmp_path, capsys):
