@@ -503,3 +503,19 @@ def test_best_by_keeps_the_safer_snapshot_when_asked():
     assert safe.score(early) == pytest.approx(0.36) and safe.score(late) == pytest.approx(0.32)
     with pytest.raises(ValueError, match="best_by"):
         TrainConfig(best_by="depth_breaks")
+
+
+def test_report_names_the_snapshot_the_run_kept_by_its_best_by(tmp_path):
+    import yaml
+
+    from training.report import load_runs, runs_markdown
+
+    d = tmp_path / "gp__safe__0__20260101-100000"
+    d.mkdir()
+    (d / "config.yaml").write_text(yaml.safe_dump({"name": "safe", "seed": 0, "best_by": "success_minus_depth_breaks", "world": {"variant": "gp"}}))
+    # 100 k: 40 % / 5 % (score 35); 200 k: 60 % / 30 % (score 30, the best success)
+    (d / "eval.csv").write_text("timesteps,wall_s,success_rate,depth_break_rate,mean_episode_length\n100000,60,0.4,0.05,300\n200000,120,0.6,0.3,300\n")
+    (d / "eval_test.json").write_text(json.dumps({"success_rate": 0.3, "model": "best_model.zip"}))
+    md = runs_markdown(load_runs(tmp_path))
+    assert "| `gp__safe__0__20260101-100000` | gp-safe | 200,000 | 2 | 60.0 % | 40.0 % (0.1 M) | 60.0 % | 30.0 % |" in md.splitlines()
+

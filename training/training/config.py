@@ -197,3 +197,11 @@ def _merge(base, overrides: dict, where: str):
             value = tuple(value)
         changes[key] = value
     return dataclasses.replace(base, **changes)
+
+
+BEST_BY = {
+    "success": lambda r: float(r["success_rate"]),
+    "success_minus_depth_breaks": lambda r: float(r["success_rate"]) - float(r["depth_break_rate"]),
+}
+"""How a training run ranks its held-out evaluations for ``best_model.zip``
+(its config's ``best_by``), on an evaluation's row (numbers or eval.csv strings)."""

@@ -21,6 +21,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .config import BEST_BY
+
 TABLE_ROWS = [("privileged", "Privileged"), ("no_gp", "w/o GP"), ("saclag", "Safe-RL (SAC-Lag)"), ("lstm", "LSTM-based"), ("gp", "Ours (gp)")]
 ABLATION_ROWS = [
     ("no_gp", "no GP"),
@@ -156,7 +158,10 @@ def load_runs(runs_dir: str | Path | list[str | Path]) -> list[dict]:
         curve = run / "eval.csv"
         if curve.exists():
             with open(curve) as f:
-                row["curve"] = [(int(r["timesteps"]), float(r["success_rate"]), float(r.get("wall_s", "nan"))) for r in csv.DictReader(f)]
+                rows = list(csv.DictReader(f))
+            row["curve"] = [(int(r["timesteps"]), float(r["success_rate"]), float(r.get("wall_s", "nan"))) for r in rows]
+            # What the run's best_model.zip was kept by (training.train.BEST_BY), evaluation by evaluation.
+            row["best_scores"] = [BEST_BY[cfg.get("best_by", "success")](r) for r in rows]
         test = run / "eval_test.json"
         if test.exists():
             row["test"] = json.loads(test.read_text())
@@ -367,15 +372,16 @@ def plot_curves(runs: list[dict], path: str | Path) -> None:
     plt.close(fig)
 
 
-def held_out_summary(curve: list[tuple[int, float, float]]) -> dict | None:
+def held_out_summary(curve: list[tuple[int, float, float]], scores: list[float] | None = None) -> dict | None:
     """The held-out curve in three numbers: the last evaluation, the best (and
-    when: the snapshot ``best_model.zip`` holds, the one tested) and the mean
-    of the evaluations in the second half of the run (after half its last
-    step), a level less flattered by picking the best of many noisy
-    evaluations."""
+    when: the snapshot ``best_model.zip`` holds, the one tested; by ``scores``,
+    the run's ``best_by``, where given, else by success) and the mean of the
+    evaluations in the second half of the run (after half its last step), a
+    level less flattered by picking the best of many noisy evaluations."""
     if not curve:
         return None
-    best = max(curve, key=lambda c: c[1])  # the first of equal bests, as the callback keeps it
+    scores = scores if scores is not None else [c[1] for c in curve]
+    best = curve[int(np.argmax(scores))]  # the first of equal bests, as the callback keeps it
     half = [c[1] for c in curve if c[0] > curve[-1][0] / 2]
     return {"last": curve[-1][1], "steps": curve[-1][0], "wall_s": curve[-1][2], "best": best[1], "best_at": best[0], "second_half": float(np.mean(half))}
 
@@ -388,7 +394,7 @@ def runs_markdown(runs: list[dict]) -> str:
              "| run | variant | steps | wall (min) | held-out: last | best (at) | 2nd half | test success |", "|---|---|---|---|---|---|---|---|"]
     over, under = [], []
     for r in runs:
-        h = held_out_summary(r.get("curve") or [])
+        h = held_out_summary(r.get("curve") or [], r.get("best_scores"))
         test = r.get("test", {}).get("success_rate")
         test_cell = f"{test * 100:.1f} %" if test is not None else "—"
         if h is None:

@@ -26,7 +26,7 @@ from typing import Any
 
 import yaml
 
-from .config import WorldConfig
+from .config import BEST_BY, WorldConfig
 
 
 @dataclass
@@ -83,12 +83,6 @@ class SACLagSettings:
     lagrangian_init: float = 0.0
     cost_window: int = 100
     """Episodes in the moving mean J_c."""
-
-
-BEST_BY = {
-    "success": lambda r: float(r["success_rate"]),
-    "success_minus_depth_breaks": lambda r: float(r["success_rate"]) - float(r["depth_break_rate"]),
-}
 
 
 @dataclass
