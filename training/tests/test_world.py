@@ -89,6 +89,24 @@ def test_timeout_truncates(strip_maps, timeout_is_failure):
         assert abs(r.reward[0]) < 1.0
 
 
+def test_a_depth_break_can_cost_more_than_a_timeout(strip_maps):
+    cfg = {"max_steps": 5, "reward": {"depth_break_failure": -250.0}}
+    w = BoatWorld(1, cfg, seed=0, maps=strip_maps)
+    w.reset()
+    place(w, (20.0, 8.0), 0.0, target=(35.0, 8.0))
+    r, _ = run_until_done(w, [0.0, 0.0])
+    assert r.outcome[0] == TIMEOUT and r.reward[0] == w.cfg.reward.failure == -100.0
+    w = BoatWorld(1, {**cfg, "max_steps": 400}, seed=0, maps=strip_maps)
+    w.reset()
+    place(w, (20.0, 11.0), math.pi / 2, target=(35.0, 8.0))
+    r, _ = run_until_done(w, [1.0, 0.0])
+    assert r.outcome[0] == DEPTH_BREAK and r.reward[0] == -250.0
+    w.reset()
+    place(w, (0.8, 8.0), math.pi, target=(35.0, 8.0))
+    r, _ = run_until_done(w, [1.0, 0.0])
+    assert r.outcome[0] == LEFT_MAP and r.reward[0] == -250.0
+
+
 def place_before_goal(world, distance_m=8.0):
     """Boat 0 on the strip, ``distance_m`` from its goal, facing it."""
     goal = world.maps.goals_xy[0, world.goal_index[0]]

@@ -113,6 +113,11 @@ class RewardConfig:
     """alpha_3, times r_depth in [0, 1]."""
     timeout_is_failure: bool = True
     """The paper gives r_fail on timeout too."""
+    depth_break_failure: float | None = None
+    """The terminal reward for a depth break or leaving the map, if not
+    ``failure`` (None: ``failure``, the paper's one r_fail). A timeout keeps
+    ``failure``: a larger penalty here makes breaking the depth cost more
+    than running out of time."""
     step_cost: float = 0.0
     """Subtracted at every step that does not end the episode (not in the
     paper: 0). Discounting makes the timeout's r_fail 400 steps ahead nearly

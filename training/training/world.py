@@ -403,8 +403,9 @@ class BoatWorld:
         outcome[truncated] = TIMEOUT
         reward = shaped
         reward = np.where(outcome == SUCCESS, rw.success, reward)
-        fail = (outcome == DEPTH_BREAK) | (outcome == LEFT_MAP) | ((outcome == TIMEOUT) & rw.timeout_is_failure)
-        reward = np.where(fail, rw.failure, reward)
+        broke = (outcome == DEPTH_BREAK) | (outcome == LEFT_MAP)
+        reward = np.where((outcome == TIMEOUT) & rw.timeout_is_failure, rw.failure, reward)
+        reward = np.where(broke, rw.failure if rw.depth_break_failure is None else rw.depth_break_failure, reward)
 
         self.prev_action = action
         self.last_u, self.last_r = s.u.copy(), s.r.copy()  # survive the auto-reset below
