@@ -505,6 +505,24 @@ def test_best_by_keeps_the_safer_snapshot_when_asked():
         TrainConfig(best_by="depth_breaks")
 
 
+def test_a_success_floor_keeps_a_timid_snapshot_from_winning():
+    """gp__deployment-asym-gnss-safe__0: by success less depth breaks its 250 k
+    evaluation (42 % / 7 %) beat every later one, e.g. 1.1 M (47 % / 15.5 %,
+    the best of those at or above 45 %); with a 45 % floor the later one
+    wins, and below the floor the ranking among the rest is unchanged."""
+    timid = {"success_rate": "0.42", "depth_break_rate": "0.07"}
+    later = {"success_rate": 0.47, "depth_break_rate": 0.155}
+    safe = TrainConfig(best_by="success_minus_depth_breaks")
+    floored = TrainConfig(best_by="success_minus_depth_breaks", best_min_success=0.45)
+    assert safe.score(timid) > safe.score(later)
+    assert floored.score(later) > floored.score(timid)
+    worse = {"success_rate": 0.30, "depth_break_rate": 0.20}
+    assert floored.score(timid) > floored.score(worse)
+    assert floored.score({"success_rate": 0.45, "depth_break_rate": 0.5}) > floored.score(timid)  # the floor itself qualifies
+    with pytest.raises(ValueError, match="best_min_success"):
+        TrainConfig(best_min_success=45)
+
+
 def test_report_names_the_snapshot_the_run_kept_by_its_best_by(tmp_path):
     import yaml
 
@@ -518,4 +536,8 @@ def test_report_names_the_snapshot_the_run_kept_by_its_best_by(tmp_path):
     (d / "eval_test.json").write_text(json.dumps({"success_rate": 0.3, "model": "best_model.zip"}))
     md = runs_markdown(load_runs(tmp_path))
     assert "| `gp__safe__0__20260101-100000` | gp-safe | 200,000 | 2 | 60.0 % | 40.0 % (0.1 M) | 60.0 % | 30.0 % |" in md.splitlines()
+    # with a 50 % floor the same run keeps (and names) the 200 k snapshot
+    (d / "config.yaml").write_text(yaml.safe_dump({"name": "safe", "seed": 0, "best_by": "success_minus_depth_breaks", "best_min_success": 0.5, "world": {"variant": "gp"}}))
+    md = runs_markdown(load_runs(tmp_path))
+    assert "| `gp__safe__0__20260101-100000` | gp-safe | 200,000 | 2 | 60.0 % | 60.0 % (0.2 M) | 60.0 % | 30.0 % |" in md.splitlines()
 

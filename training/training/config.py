@@ -210,3 +210,13 @@ BEST_BY = {
 }
 """How a training run ranks its held-out evaluations for ``best_model.zip``
 (its config's ``best_by``), on an evaluation's row (numbers or eval.csv strings)."""
+
+
+def snapshot_score(best_by: str, min_success: float, row) -> float:
+    """The score ``best_model.zip`` is kept by: ``BEST_BY[best_by]`` of the
+    evaluation, and every evaluation below ``min_success`` (a success rate)
+    ranked below every one at or above it (by its own score among those), so
+    that an early, timid snapshot cannot win a ``success_minus_depth_breaks``
+    ranking by hardly moving."""
+    score = BEST_BY[best_by](row)
+    return score if float(row["success_rate"]) >= min_success else score - 10.0

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .config import BEST_BY
+from .config import snapshot_score
 
 TABLE_ROWS = [("privileged", "Privileged"), ("no_gp", "w/o GP"), ("saclag", "Safe-RL (SAC-Lag)"), ("lstm", "LSTM-based"), ("gp", "Ours (gp)")]
 ABLATION_ROWS = [
@@ -160,8 +160,8 @@ def load_runs(runs_dir: str | Path | list[str | Path]) -> list[dict]:
             with open(curve) as f:
                 rows = list(csv.DictReader(f))
             row["curve"] = [(int(r["timesteps"]), float(r["success_rate"]), float(r.get("wall_s", "nan"))) for r in rows]
-            # What the run's best_model.zip was kept by (training.train.BEST_BY), evaluation by evaluation.
-            row["best_scores"] = [BEST_BY[cfg.get("best_by", "success")](r) for r in rows]
+            # What the run's best_model.zip was kept by (training.config.snapshot_score), evaluation by evaluation.
+            row["best_scores"] = [snapshot_score(cfg.get("best_by", "success"), float(cfg.get("best_min_success", 0.0)), r) for r in rows]
         test = run / "eval_test.json"
         if test.exists():
             row["test"] = json.loads(test.read_text())

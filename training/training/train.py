@@ -26,7 +26,7 @@ from typing import Any
 
 import yaml
 
-from .config import BEST_BY, WorldConfig
+from .config import BEST_BY, WorldConfig, snapshot_score
 
 
 @dataclass
@@ -130,16 +130,24 @@ class TrainConfig:
     highest success rate) or "success_minus_depth_breaks" (the highest success
     rate less the depth-break rate: a snapshot that wins by breaking depth more
     often does not replace a safer one)."""
+    best_min_success: float = 0.0
+    """Held-out evaluations with a success rate below this one rank below
+    every evaluation at or above it (``training.config.snapshot_score``): with
+    ``success_minus_depth_breaks``, say 0.4 keeps a snapshot that barely moves
+    from winning by breaking depth rarely. If no evaluation reaches it, the
+    best of those below it is kept."""
 
     def __post_init__(self) -> None:
         if self.warmup not in ("random", "policy"):
             raise ValueError(f"warmup: expected 'random' or 'policy', got {self.warmup!r}")
         if self.best_by not in BEST_BY:
             raise ValueError(f"best_by: expected one of {sorted(BEST_BY)}, got {self.best_by!r}")
+        if not 0.0 <= self.best_min_success <= 1.0:
+            raise ValueError(f"best_min_success: a success rate in [0, 1], got {self.best_min_success!r}")
 
     def score(self, res: dict) -> float:
         """The held-out evaluation's score that ``best_by`` ranks snapshots by."""
-        return BEST_BY[self.best_by](res)
+        return snapshot_score(self.best_by, self.best_min_success, res)
 
     @property
     def variant(self) -> str:
@@ -226,7 +234,7 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
     class EvalAndCheckpoint(BaseCallback):
         def __init__(self):
             super().__init__()
-            self.best = -2.0
+            self.best = -100.0
             self.next_eval = 0
             self.next_ckpt = 0
 
@@ -235,7 +243,7 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
             self.next_eval = (n // cfg.eval_every_steps + 1) * cfg.eval_every_steps
             self.next_ckpt = (n // cfg.checkpoint_every_steps + 1) * cfg.checkpoint_every_steps
             rows = _eval_rows(run_dir / "eval.csv")
-            self.best = max([cfg.score(r) for r in rows] or [-2.0])
+            self.best = max([cfg.score(r) for r in rows] or [-100.0])
             self.wall_offset = float(rows[-1]["wall_s"]) if rows else 0.0
 
         def _on_step(self):
