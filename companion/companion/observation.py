@@ -29,6 +29,8 @@ variant                gradients from             uncertainty channel
 ``no_gp``              none                       none
 ``lstm``               an external estimator      none
 ``gp_ring``            as ``gp``                  confidence proxy, and a ring
+``gp_plane``           as ``gp``                  confidence proxy, and the
+                                                  plane fit's slopes
 =====================  =========================  ============================
 
 ``gp_ring`` is not a row of the paper: beside the ``gp`` features, each frame
@@ -36,6 +38,11 @@ carries the belief's depth (divided by L_d) and its confidence proxy at
 ``ring_directions`` bearings (from the bow, counter-clockwise) on each circle
 of ``ring_radii_m`` around the boat -- what the belief remembers of the water
 farther than the four probes, such as a shallow bank the boat met and left.
+
+``gp_plane`` is not a row of the paper either: beside the ``gp`` features,
+each frame carries the slope toward the four probe directions of a plane
+fitted to the boat's last readings (``companion.plane``), which tells the
+slope the boat is on where the belief's probe gradients mostly do not.
 """
 
 from __future__ import annotations
@@ -46,6 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .belief import GPBelief
+from .plane import ReadingPlane
 
 
 @dataclass(frozen=True)
@@ -54,6 +62,7 @@ class VariantSpec:
     extrapolation: bool
     uncertainty: str | None  # "proxy", "variance" or None
     ring: bool = False  # belief depth and confidence on rings around the boat
+    plane: bool = False  # the slopes of a plane fitted to the last readings (companion.plane)
 
 
 VARIANTS: dict[str, VariantSpec] = {
@@ -65,6 +74,7 @@ VARIANTS: dict[str, VariantSpec] = {
     "no_gp": VariantSpec(None, False, None),
     "lstm": VariantSpec("external", False, None),
     "gp_ring": VariantSpec("belief", True, "proxy", ring=True),
+    "gp_plane": VariantSpec("belief", True, "proxy", plane=True),
 }
 
 BASE_FEATURES = ("range", "bearing", "surge_accel", "yaw_accel", "prev_u", "prev_w", "depth")
@@ -147,6 +157,8 @@ class ObservationConfig:
             names += [f"grad_{d}" for d in DIRECTIONS]
         if self.spec.uncertainty is not None:
             names += [f"{self.spec.uncertainty}_{d}" for d in DIRECTIONS]
+        if self.spec.plane:
+            names += [f"plane_{d}" for d in DIRECTIONS]
         if self.spec.ring:
             for field in ("depth", "confidence"):
                 names += [f"ring_{field}_{r:g}m_{round(360 * k / self.ring_directions)}deg" for r in self.ring_radii_m for k in range(self.ring_directions)]
@@ -262,11 +274,13 @@ def build_frame(
     depth_m: np.ndarray,
     belief: GPBelief | None = None,
     gradients: np.ndarray | None = None,
+    plane: ReadingPlane | None = None,
 ) -> np.ndarray:
     """One frame (N, frame_size) float32.
 
     ``belief`` is required for the GP variants; ``gradients`` (N, 4) for the
-    ``privileged`` (true-map) and ``lstm`` (external estimator) variants."""
+    ``privileged`` (true-map) and ``lstm`` (external estimator) variants;
+    ``plane`` (the boats' last readings) for ``gp_plane``."""
     spec = cfg.spec
     n = np.asarray(xy).shape[0]
     rng, bearing = target_range_bearing(xy, heading_rad, target_xy)
@@ -296,6 +310,10 @@ def build_frame(
         out.append(grads / cfg.gradient_scale)
     if uncertainty is not None:
         out.append(uncertainty)
+    if spec.plane:
+        if plane is None:
+            raise ValueError(f"variant {cfg.variant!r} needs the readings' plane (companion.plane.ReadingPlane)")
+        out.append(plane.slopes(xy, heading_rad) / cfg.gradient_scale)
     if spec.ring:
         pts = ring_points(xy, heading_rad, cfg.ring_radii_m, cfg.ring_directions)
         out.append(belief.sample(pts, "mean") / cfg.depth_limit_m)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .belief import BeliefConfig, GPBelief
+from .plane import ReadingPlane
 from .observation import FrameStack, build_frame, observation_config_of
 from .policy import OnnxPolicy
 
@@ -99,6 +100,7 @@ class Pilot:
         self.belief = GPBelief(belief_cfg, shape, n=1) if self.obs_cfg.spec.gradients == "belief" else None
         if self.belief is not None and prior_depth is not None:
             self.seed_belief(*prior_depth)
+        self.plane = ReadingPlane(1) if self.obs_cfg.spec.plane else None
         self.frames = FrameStack(self.obs_cfg, 1)
         self.target = np.array([target_xy], dtype=np.float64)
         self.heading = 0.0  # unknown until the boat first moves
@@ -151,6 +153,8 @@ class Pilot:
             self.depth = float(reading[2])
             if self.belief is not None and math.isfinite(reading[0]):
                 self.belief.update(np.array([reading[:2]]), np.array([self.depth]))
+            if self.plane is not None and math.isfinite(reading[0]):
+                self.plane.update(np.array([reading[:2]]), np.array([self.depth]))
         frame = build_frame(
             self.obs_cfg,
             xy=np.array([xy], dtype=np.float64),
@@ -161,6 +165,7 @@ class Pilot:
             prev_action=self.prev_action,
             depth_m=np.array([self.depth]),
             belief=self.belief,
+            plane=self.plane,
         )
         obs = (self.frames.reset(frame) if self.prev is None else self.frames.push(frame))[0]
         self.prev = (time_us, speed_mps, self.heading, yaw_rate)

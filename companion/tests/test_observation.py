@@ -12,6 +12,7 @@ def test_frame_sizes_per_variant():
     assert sizes["gp"] == 15 and sizes["gp_extrap_variance"] == 15
     assert sizes["gp_plain"] == sizes["gp_extrap"] == sizes["privileged"] == sizes["lstm"] == 11
     assert sizes["no_gp"] == 7
+    assert sizes["gp_plane"] == 19 and ObservationConfig(variant="gp_plane").feature_names[-4:] == ("plane_forward", "plane_backward", "plane_left", "plane_right")
     assert ObservationConfig(variant="gp", n_frames=4).size == 60
 
 
@@ -171,3 +172,26 @@ def test_gp_ring_frame_remembers_a_shallow_bank_beside_the_boat():
 def test_ring_needs_directions():
     with pytest.raises(ValueError, match="ring"):
         ObservationConfig(variant="gp_ring", ring_directions=0)
+
+
+def test_gp_plane_frame_carries_the_readings_slope_and_needs_the_readings():
+    from companion.plane import ReadingPlane
+
+    cfg = ObservationConfig(variant="gp_plane", probe_distance_m=2.0, depth_limit_m=3.0)
+    belief = GPBelief(BeliefConfig(), (50, 50), 1)
+    plane = ReadingPlane(1)
+    for k in range(10):  # east over a bed 0.25 m/m deeper eastward
+        xy = np.array([[10.0 + 0.2 * k, 10.0 + 0.3 * (k % 2)]])
+        z = 1.0 + 0.25 * (xy[:, 0] - 10.0)
+        belief.update(xy, z)
+        plane.update(xy, z)
+    kw = dict(xy=xy, heading_rad=np.array([0.0]), target_xy=np.array([[40.0, 10.0]]), surge_accel=np.zeros(1), yaw_accel=np.zeros(1), prev_action=np.zeros((1, 2)), depth_m=z)
+    frame = build_frame(cfg, belief=belief, plane=plane, **kw)[0]
+    names = cfg.feature_names
+    assert frame[names.index("plane_forward")] == pytest.approx(0.25, abs=0.01)
+    assert frame[names.index("plane_backward")] == pytest.approx(-0.25, abs=0.01)
+    # the gp features are the gp variant's, unchanged
+    gp = build_frame(ObservationConfig(variant="gp", probe_distance_m=2.0, depth_limit_m=3.0), belief=belief, **kw)[0]
+    np.testing.assert_array_equal(frame[:15], gp)
+    with pytest.raises(ValueError, match="plane"):
+        build_frame(cfg, belief=belief, **kw)

@@ -103,7 +103,7 @@ def test_vec_env_get_attr_and_env_method(lake_maps):
         env.get_attr("no_such_thing")
 
 
-@pytest.mark.parametrize("variant", ["gp", "gp_plain", "gp_extrap", "gp_extrap_variance", "privileged", "no_gp", "gp_ring"])
+@pytest.mark.parametrize("variant", ["gp", "gp_plain", "gp_extrap", "gp_extrap_variance", "privileged", "no_gp", "gp_ring", "gp_plane"])
 def test_every_variant_steps_with_finite_observations(lake_maps, variant):
     env = make_vec_env(8, {"variant": variant}, seed=0, maps=lake_maps)
     obs = env.reset()

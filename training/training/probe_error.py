@@ -9,9 +9,14 @@ describe; every echosounder reading the world's belief receives, at the
 position the boat believes it was taken, also goes into one shadow belief per
 ``extrapolation_baseline_m``. After each step, for the boats under way
 (faster than ``moving_mps``), the four probe gradients ``(mu(probe) - z) / d``
-of each shadow are compared with the true map's at the true position. So the
-settings are judged on the observation they would give, without training a
-policy for each.
+of each shadow are compared with the true map's at the true position (the
+``privileged`` variant's gradients), over all those samples and over those
+``near_edge``, where the true depth at the forward probe is outside r_depth's
+band [L_d/3, 2 L_d/3] (median and 90th percentile of the absolute error, and
+the correlation with the true gradient, per direction). The slopes of a plane
+fitted to the same readings (``companion.plane``, the ``gp_plane`` variant's
+extra features) are compared the same way (``plane``). So the settings are
+judged on the observation they would give, without training a policy for each.
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ import numpy as np
 
 from companion.belief import GPBelief
 from companion.observation import DIRECTIONS, belief_features
+from companion.plane import ReadingPlane
 
 from .mapset import MapSet
 from .world import BoatWorld, spaced_seed
@@ -40,24 +46,31 @@ def probe_errors(
     if world.belief is None:
         raise ValueError(f"variant {world.cfg.variant!r} has no belief to compare")
     shadows = {float(b): GPBelief(dataclasses.replace(world.cfg.belief, extrapolation_baseline_m=float(b)), world.belief_shape, boats) for b in baselines}
+    plane = ReadingPlane(boats)  # the gp_plane variant's slopes, from the same readings
     update, reset = world.belief.update, world.belief.reset
 
     def both_update(xy, z):
         update(xy, z)
         for b in shadows.values():
             b.update(xy, z)
+        plane.update(xy, z)
 
     def both_reset(mask=None):
         reset(mask)
         for b in shadows.values():
             b.reset(mask)
+        plane.reset(mask)
 
     world.belief.update, world.belief.reset = both_update, both_reset
     world.reset()
-    errors = {b: [] for b in shadows}
-    errors["world"] = []  # the world's own belief (the policy's settings), as a check: its baseline's shadow must equal it
+    estimates = {b: [] for b in shadows}
+    estimates["world"] = []  # the world's own belief (the policy's settings), as a check: its baseline's shadow must equal it
+    estimates["plane"] = []
     rows = np.arange(boats)
     d = world.obs_cfg.probe_distance_m
+    L = world.cfg.task.depth_limit_m
+    truths = []  # the true gradients of the kept samples
+    edge = []  # per kept sample: is the true depth at the forward probe outside r_depth's band [L/3, 2L/3]?
     for _ in range(steps):
         world.step(onnx(world.obs), auto_reset=True)
         # After an auto-reset a boat's belief and state are its new episode's: its first sample, as the policy sees it.
@@ -65,15 +78,39 @@ def probe_errors(
         heading = world.gnss_heading if (world.cfg.randomization.gnss_heading or world.cfg.randomization.compass) else world.state.psi
         true = world.true_gradients(world.state.xy())
         keep = (np.hypot(world.state.u, world.state.v) > moving_mps) & np.isfinite(true).all(axis=1)
+        ahead = world.maps.depth_at(world.map_index, world.state.xy()) + true[:, 0] * d
+        edge.append(((ahead < L / 3) | (ahead > 2 * L / 3))[keep])
+        truths.append(true[keep])
         for b, belief in [*shadows.items(), ("world", world.belief)]:
             grads, _ = belief_features(belief, known_xy, heading, world.depth_reading, d, None)
-            errors[b].append(np.abs(grads - true)[keep])
+            estimates[b].append(grads[keep])
+        estimates["plane"].append(plane.slopes(known_xy, heading)[keep])
     out = {"policy": str(policy), "maps_dir": str(maps_dir), "boats": boats, "steps": steps, "randomization": dataclasses.asdict(world.cfg.randomization), "by_baseline": {}}
-    for b, e in errors.items():
-        e = np.concatenate(e)
-        out["by_baseline"][b if isinstance(b, str) else f"{b:g}"] = {
+    edge = np.concatenate(edge)
+    truths = np.concatenate(truths)
+
+    def stats(e: np.ndarray, est: np.ndarray | None = None, true: np.ndarray | None = None) -> dict:
+        if len(e) == 0:
+            return {"samples": 0}
+        res = {
             "samples": int(len(e)),
             **{f"median_{name}": round(float(np.median(e[:, k])), 4) for k, name in enumerate(DIRECTIONS)},
             **{f"p90_{name}": round(float(np.percentile(e[:, k], 90)), 4) for k, name in enumerate(DIRECTIONS)},
         }
+        if est is not None and len(e) > 2:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                res.update({f"corr_{name}": round(float(np.corrcoef(est[:, k], true[:, k])[0, 1]), 4) for k, name in enumerate(DIRECTIONS)})
+        return res
+
+    out["true_magnitude"] = {"all": stats(np.abs(truths)), "near_edge": stats(np.abs(truths[edge]))}  # the same statistics of |true gradient|
+    for b, est in estimates.items():
+        est = np.concatenate(est)
+        e = np.abs(est - truths)
+        # near_edge: the samples where the water 2 m ahead is outside the band r_depth leaves unpenalised,
+        # where the forward gradient is what the policy must brake or turn on
+        entry = {**stats(e, est, truths), "near_edge": stats(e[edge], est[edge], truths[edge])}
+        if b == "plane":
+            out["plane"] = entry
+        else:
+            out["by_baseline"][b if isinstance(b, str) else f"{b:g}"] = entry
     return out

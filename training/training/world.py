@@ -113,6 +113,11 @@ class BoatWorld:
         cs = cfg.belief.cell_size_m
         self.belief_shape = (int(np.ceil(h_m / cs - 1e-9)), int(np.ceil(w_m / cs - 1e-9)))
         self.belief = make_belief(cfg, self.belief_shape, self.n) if self.uses_belief else None
+        self.plane = None
+        if self.obs_cfg.spec.plane:
+            from companion.plane import ReadingPlane
+
+            self.plane = ReadingPlane(self.n)
         self.grad_model = None
         if self.obs_cfg.spec.gradients == "external":
             from companion.gradient_lstm import GradientLSTM
@@ -260,6 +265,9 @@ class BoatWorld:
         if self.belief is not None:
             self.belief.reset(mask)
             self.belief.update(known_xy, np.where(mask, z, np.nan))
+        if self.plane is not None:
+            self.plane.reset(mask)
+            self.plane.update(known_xy, np.where(mask, z, np.nan))
         zeros = np.zeros(self.n)
         if self.grad_model is not None:
             for part in self.grad_state:
@@ -309,6 +317,7 @@ class BoatWorld:
             depth_m=self.depth_reading,
             belief=self.belief,
             gradients=grads,
+            plane=self.plane,
         )
 
     def _gnss_motion(self, xy_before: np.ndarray, xy: np.ndarray, dts: float, compass: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -384,6 +393,8 @@ class BoatWorld:
         gnss_error = self.noise_gnss[rows, t]  # this step's fix: the boat places its reading and itself with it
         if self.belief is not None:
             self.belief.update(reading_xy + gnss_error, z)
+        if self.plane is not None:
+            self.plane.update(reading_xy + gnss_error, z)
         self.depth_reading = np.where(np.isfinite(z), z, self.depth_reading)
 
         # Reward and terminations (paper Eq. (reward)).
