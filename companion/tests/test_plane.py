@@ -75,3 +75,27 @@ def test_bad_settings_are_refused():
         PlaneConfig(readings=2)
     with pytest.raises(ValueError, match="decay"):
         PlaneConfig(decay=0.0)
+
+
+def test_the_pilot_of_a_gp_plane_policy_fits_the_plane_to_its_readings(tmp_path):
+    """The companion runs gp_plane: the mission check accepts the policy, and the
+    pilot's observation carries the slope of the bed its readings lie on."""
+    from policy_factory import make_policy
+
+    from companion.belief import BeliefConfig
+    from companion.mission import policy_problems
+    from companion.observation import ObservationConfig
+    from companion.pilot import Pilot
+    from companion.policy import OnnxPolicy
+
+    path = make_policy(tmp_path / "plane.onnx", variant="gp_plane")
+    assert policy_problems(path) == []
+    pilot = Pilot(OnnxPolicy(path), BeliefConfig(), (50.0, 50.0), 3.0, (40.0, 40.0))
+    names = ObservationConfig(variant="gp_plane").feature_names
+    for k in range(12):  # north at 1 m/s, 0.5 m side to side, compass on; the bed 0.1 m/m shallower northward
+        x, y = 10.0 + (0.5 if k % 2 else 0.0), 10.0 + 0.2 * k
+        step = pilot.step(k * 200_000, (x, y), 1.0, 0.0, (x, y, 2.0 - 0.1 * (y - 10.0)), compass_deg=0.0)
+        pilot.commit(step.action)
+    frame = step.obs.reshape(4, -1)[-1]
+    assert frame[names.index("plane_forward")] == pytest.approx(-0.1, abs=0.01)
+    assert frame[names.index("plane_left")] == pytest.approx(0.0, abs=0.01)

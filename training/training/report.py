@@ -32,6 +32,7 @@ ABLATION_ROWS = [
     ("gp", "GP + extrapolation + proxy (ours)"),
 ]
 EXTRA_ROWS = [
+    ("gp_plane", "gp + the slopes of a plane fitted to the last readings (`gp_plane_net128`)"),
     ("gp_ring", "gp + belief rings (`gp_ring`)"),
     ("gp_ring-ring-from-gp", "gp + belief rings, trained on from the gp network (`gp_ring_from_gp`)"),
     ("gp-gamma995", "gp, discount 0.995 instead of 0.99 (`gp_net128_gamma995`)"),
