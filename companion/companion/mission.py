@@ -383,6 +383,11 @@ def policy_problems(policy: Path) -> list[str]:
     unknown = sorted(set(wc.get("belief") or {}) - {f.name for f in dataclasses.fields(BeliefConfig)})
     if unknown:
         return [f"policy: trained with belief settings this companion does not have ({', '.join(unknown)}): update the companion"]
+    from .plane import PlaneConfig
+
+    unknown = sorted(set(wc.get("plane") or {}) - {f.name for f in dataclasses.fields(PlaneConfig)})
+    if obs.spec.plane and unknown:
+        return [f"policy: trained with plane settings this companion does not have ({', '.join(unknown)}): update the companion"]
     if obs.spec.gradients not in ("belief", "true", None):
         return [f"policy: variant {variant!r} needs an estimator the boat does not run"]
     if obs.spec.gradients == "true":

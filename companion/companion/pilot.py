@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .belief import BeliefConfig, GPBelief
-from .plane import ReadingPlane
+from .plane import PlaneConfig, ReadingPlane
 from .observation import FrameStack, build_frame, observation_config_of
 from .policy import OnnxPolicy
 
@@ -100,7 +100,7 @@ class Pilot:
         self.belief = GPBelief(belief_cfg, shape, n=1) if self.obs_cfg.spec.gradients == "belief" else None
         if self.belief is not None and prior_depth is not None:
             self.seed_belief(*prior_depth)
-        self.plane = ReadingPlane(1) if self.obs_cfg.spec.plane else None
+        self.plane = ReadingPlane(1, PlaneConfig(**(wc.get("plane") or {}))) if self.obs_cfg.spec.plane else None  # the trained settings
         self.frames = FrameStack(self.obs_cfg, 1)
         self.target = np.array([target_xy], dtype=np.float64)
         self.heading = 0.0  # unknown until the boat first moves

@@ -5,7 +5,7 @@ import json
 import numpy as np
 
 
-def make_policy(path, variant="gp", n_frames=4, obs_size=None, seed=0, frame_stride=1, frame_lags=(), belief=None):
+def make_policy(path, variant="gp", n_frames=4, obs_size=None, seed=0, frame_stride=1, frame_lags=(), belief=None, world_extra=None):
     """A small deterministic ONNX policy (tanh of a linear map) with the metadata
     `python -m training export` writes (`belief`: its world's belief settings);
     built with onnx alone (no torch)."""
@@ -29,6 +29,7 @@ def make_policy(path, variant="gp", n_frames=4, obs_size=None, seed=0, frame_str
     wc = {"variant": variant, "n_frames": n_frames, "frame_stride": frame_stride, "frame_lags": list(frame_lags)}
     if belief is not None:
         wc["belief"] = belief
+    wc.update(world_extra or {})  # more of the training world's settings, e.g. {"plane": {...}}
     for k, v in {"asv.variant": variant, "asv.obs_size": str(size), "asv.world_config": json.dumps(wc)}.items():
         e = model.metadata_props.add()
         e.key, e.value = k, v

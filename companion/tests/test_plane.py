@@ -99,3 +99,18 @@ def test_the_pilot_of_a_gp_plane_policy_fits_the_plane_to_its_readings(tmp_path)
     frame = step.obs.reshape(4, -1)[-1]
     assert frame[names.index("plane_forward")] == pytest.approx(-0.1, abs=0.01)
     assert frame[names.index("plane_left")] == pytest.approx(0.0, abs=0.01)
+
+
+def test_the_pilot_uses_the_plane_settings_the_policy_was_trained_with(tmp_path):
+    from policy_factory import make_policy
+
+    from companion.belief import BeliefConfig
+    from companion.mission import policy_problems
+    from companion.pilot import Pilot
+    from companion.policy import OnnxPolicy
+
+    path = make_policy(tmp_path / "p.onnx", variant="gp_plane", world_extra={"plane": {"readings": 6, "decay": 0.7}})
+    pilot = Pilot(OnnxPolicy(path), BeliefConfig(), (50.0, 50.0), 3.0, (40.0, 40.0))
+    assert pilot.plane.cfg == PlaneConfig(readings=6, decay=0.7)
+    odd = make_policy(tmp_path / "odd.onnx", variant="gp_plane", world_extra={"plane": {"readings": 6, "window_s": 2.0}})
+    assert policy_problems(odd) == ["policy: trained with plane settings this companion does not have (window_s): update the companion"]

@@ -377,3 +377,20 @@ def test_strided_frames_are_the_worlds_and_the_pilots_frames_of_steps_before(str
         if k >= 9:
             np.testing.assert_array_equal(obs, np.stack([newest[k - lag] for lag in lags]))
     assert len({round(float(f[0]), 6) for f in newest}) == 12  # the range changed every step: the frames differ
+
+
+def test_gp_plane_world_feeds_its_plane_each_reading_and_starts_it_again_each_episode(lake_maps):
+    w = BoatWorld(8, {"variant": "gp_plane", "max_steps": 30, "plane": {"readings": 40}, "randomization": {"sbes_dropout": 0.3}}, seed=0, maps=lake_maps)
+    assert w.plane.cfg.readings == 40 and w.obs_cfg.size == 4 * 19
+    w.reset()
+    assert (w.plane.count == 1).all()  # the first reading of the episode
+    rng = np.random.default_rng(0)
+    for t in range(20):
+        r = w.step(rng.uniform(-1, 1, (8, 2)) * [1.0, 0.3], auto_reset=True)
+    running = w.steps == 20
+    assert running.any() and (w.plane.count[running] < 21).all() and (w.plane.count[running] >= 5).all()  # dropouts are skipped
+    assert np.isfinite(r.obs).all()
+    for t in range(10):
+        r = w.step(rng.uniform(-1, 1, (8, 2)), auto_reset=True)
+    fresh = w.steps == 0  # timed out at 30 (or ended earlier and started again at just this step)
+    assert fresh.any() and (w.plane.count[fresh] == 1).all()

@@ -16,6 +16,7 @@ import yaml
 
 from companion.belief import BeliefConfig
 from companion.observation import VARIANTS
+from companion.plane import PlaneConfig
 
 from .dynamics import BoatParams
 from .mapset import TaskConfig
@@ -150,6 +151,8 @@ class WorldConfig:
     reward: RewardConfig = field(default_factory=RewardConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     belief: BeliefConfig = field(default_factory=BeliefConfig)
+    plane: PlaneConfig = field(default_factory=PlaneConfig)
+    """The readings' plane of the ``gp_plane`` variant (exported with the policy; the pilot uses it)."""
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
     boat: BoatParams = field(default_factory=BoatParams)
     mixer: MixerConfig = field(default_factory=MixerConfig)

@@ -117,7 +117,7 @@ class BoatWorld:
         if self.obs_cfg.spec.plane:
             from companion.plane import ReadingPlane
 
-            self.plane = ReadingPlane(self.n)
+            self.plane = ReadingPlane(self.n, cfg.plane)
         self.grad_model = None
         if self.obs_cfg.spec.gradients == "external":
             from companion.gradient_lstm import GradientLSTM
