@@ -1,4 +1,4 @@
-variant: gp_ring
+variant: gp
 maps_dir: data/maps/train
 max_maps: null
 dt_s: 0.2
@@ -6,6 +6,8 @@ substeps: 4
 max_steps: 400
 goal_radius_m: 1.0
 n_frames: 4
+frame_stride: 1
+frame_lags: []
 probe_distance_m: 2.0
 reward:
   success: 200.0
@@ -14,6 +16,8 @@ reward:
   backward_weight: 1.0
   depth_weight: 1.0
   timeout_is_failure: true
+  depth_break_failure: -250.0
+  step_cost: 0.0
 task:
   depth_limit_m: 3.0
   shore_depth_m: 0.1
@@ -35,21 +39,23 @@ belief:
   extrapolation_step_m: 2.0
   extrapolation_confidence: 0.5
   min_extrapolation_move_m: 0.05
+  extrapolation_baseline_m: 0.0
 randomization:
-  current_max_mps: 0.0
-  latency_mean_s: 0.0
-  latency_jitter_s: 0.0
+  current_max_mps: 0.1
+  latency_mean_s: 0.05
+  latency_jitter_s: 0.03
   sbes_noise_m:
-  - 0.02
-  - 0.02
-  sbes_dropout: 0.0
-  sbes_age_max_s: 0.0
-  thruster_asymmetry: 0.0
+  - 0.01
+  - 0.08
+  sbes_dropout: 0.05
+  sbes_age_max_s: 0.1
+  thruster_asymmetry: 0.1
   gnss_heading: false
-  compass: false
-  compass_noise_deg: 0.0
-  compass_bias_deg: 0.0
-  compass_age_max_s: 0.0
+  compass: true
+  compass_noise_deg: 2.0
+  compass_bias_deg: 5.0
+  compass_age_max_s: 0.1
+  gnss_noise_m: 0.01
 boat:
   mass_kg: 15.0
   added_mass_surge_kg: 1.5
@@ -72,5 +78,6 @@ mixer:
   pwm_min_us: 1100.0
   pwm_max_us: 1900.0
   pwm_deadband_us: 25.0
+  slew_per_s: 4.0
 gradient_model: models/gradient_lstm.npz
 fast_belief: true

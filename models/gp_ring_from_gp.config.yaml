@@ -1,0 +1,36 @@
+name: ring-from-gp
+seed: 0
+algo: sac
+total_timesteps: 900000
+n_envs: 16
+world:
+  variant: gp_ring
+  maps_dir: data/maps/train
+sac:
+  learning_rate: 0.0001
+  buffer_size: 1000000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 4
+  learning_starts: 50000
+  ent_coef: auto
+  net_arch:
+  - 256
+  - 256
+saclag:
+  cost_limit: 10.0
+  lagrangian_lr: 0.01
+  lagrangian_init: 0.0
+  cost_window: 100
+eval_maps_dir: data/maps/val
+eval_every_steps: 50000
+eval_episodes: 200
+checkpoint_every_steps: 250000
+test_maps_dir: data/maps/test
+test_episodes: 1000
+runs_dir: runs/train
+torch_threads: 2
+init_model: runs/train/gp__paper__0__20261213-134336/best_model.zip
+warmup: policy
