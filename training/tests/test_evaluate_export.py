@@ -179,6 +179,7 @@ def test_probe_error_feeds_every_shadow_belief_the_worlds_readings(tiny_model, t
     assert by["0"] == by["world"] and by["1"] != by["0"]
     assert by["0"]["samples"] > 50 and all(np.isfinite(v) for k, v in by["1"].items() if k != "near_edge")
     assert res["plane"]["samples"] == by["0"]["samples"] and res["plane"] != by["0"] and -1 <= res["plane"]["corr_forward"] <= 1
+    assert "planes" not in res
     # near the band's edges: a strict subset of the same samples, the same for the world and its shadow
     near = by["0"]["near_edge"]
     assert 0 < near["samples"] < by["0"]["samples"] and near == by["world"]["near_edge"]
@@ -186,3 +187,25 @@ def test_probe_error_feeds_every_shadow_belief_the_worlds_readings(tiny_model, t
     j = tmp_path / "probe.json"
     assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--set", "randomization.gnss_noise_m=0.05", "--json", str(j)]) == 0
     assert json.loads(j.read_text())["randomization"]["gnss_noise_m"] == 0.05
+
+
+def test_probe_error_compares_plane_settings_on_the_same_readings(tiny_model, tmp_path, lake_dir):
+    """A variation with nothing changed reproduces the world's plane exactly; a
+    changed setting gives other errors and is recorded; a bad setting is refused."""
+    import json
+
+    from training.cli import main
+    from training.probe_error import probe_errors
+
+    out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
+    res = probe_errors(str(out), str(lake_dir), baselines=(0.0,), boats=8, steps=60, planes={"same": {}, "wide": {"lengthscale_m": 8.0, "readings": 6}})
+    strip = lambda e: {k: v for k, v in e.items() if k != "settings"}  # noqa: E731
+    assert strip(res["planes"]["same"]) == strip(res["plane"])
+    assert res["planes"]["wide"]["settings"]["lengthscale_m"] == 8.0 and res["planes"]["wide"]["settings"]["readings"] == 6
+    assert res["planes"]["wide"]["samples"] == res["plane"]["samples"] and strip(res["planes"]["wide"]) != strip(res["plane"])
+    j = tmp_path / "probe.json"
+    assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "readings=8,decay=0.9", "--json", str(j)]) == 0
+    assert json.loads(j.read_text())["planes"]["readings=8,decay=0.9"]["settings"]["decay"] == 0.9
+    assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "radius=3"]) == 2
+    assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "readings=2"]) == 2
+    assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "readings"]) == 2

@@ -67,11 +67,27 @@ def cmd_gp_vs_exact(a) -> int:
     return 0
 
 
+def _plane_settings(specs: list[str] | None) -> dict[str, dict]:
+    """``--plane readings=24,lengthscale_m=4`` -> {"readings=24,lengthscale_m=4": {"readings": 24, "lengthscale_m": 4.0}}."""
+    import yaml
+
+    out = {}
+    for spec in specs or []:
+        over = {}
+        for part in spec.split(","):
+            key, eq, value = part.partition("=")
+            if not eq or not key.strip():
+                raise ValueError(f"--plane {spec!r}: expected KEY=VALUE[,KEY=VALUE...]")
+            over[key.strip()] = yaml.safe_load(value)
+        out[spec] = over
+    return out
+
+
 def cmd_probe_error(a) -> int:
     from .probe_error import probe_errors
 
     try:
-        res = probe_errors(a.policy, a.maps, baselines=a.baselines, boats=a.boats, steps=a.steps, seed=a.seed, config_overrides=_world_overrides(a))
+        res = probe_errors(a.policy, a.maps, baselines=a.baselines, boats=a.boats, steps=a.steps, seed=a.seed, config_overrides=_world_overrides(a), planes=_plane_settings(a.plane))
     except (TypeError, ValueError) as e:
         print(f"probe-error: {e}", file=sys.stderr)
         return 2
@@ -294,6 +310,7 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument("--boats", type=int, default=100)
     pe.add_argument("--steps", type=int, default=400)
     pe.add_argument("--seed", type=int, default=0)
+    pe.add_argument("--plane", action="append", metavar="KEY=VALUE[,KEY=VALUE]", help="also compare a plane fit with these settings changed (repeatable), e.g. readings=24,lengthscale_m=4")
     pe.add_argument("--json")
     _world_args(pe)
     pe.set_defaults(func=cmd_probe_error)

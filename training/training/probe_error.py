@@ -15,8 +15,11 @@ of each shadow are compared with the true map's at the true position (the
 band [L_d/3, 2 L_d/3] (median and 90th percentile of the absolute error, and
 the correlation with the true gradient, per direction). The slopes of a plane
 fitted to the same readings (``companion.plane``, the ``gp_plane`` variant's
-extra features) are compared the same way (``plane``). So the settings are
-judged on the observation they would give, without training a policy for each.
+extra features) are compared the same way (``plane``, with the world's plane
+settings), and so is every other plane setting asked for (``planes``: name ->
+``PlaneConfig`` overrides, e.g. ``{"l4": {"lengthscale_m": 4}}``). So the
+settings are judged on the observation they would give, without training a
+policy for each.
 """
 
 from __future__ import annotations
@@ -34,7 +37,8 @@ from .world import BoatWorld, spaced_seed
 
 
 def probe_errors(
-    policy: str, maps_dir: str, baselines=(0.0, 1.0), boats: int = 100, steps: int = 400, seed: int = 0, config_overrides: dict | None = None, moving_mps: float = 0.3
+    policy: str, maps_dir: str, baselines=(0.0, 1.0), boats: int = 100, steps: int = 400, seed: int = 0, config_overrides: dict | None = None, moving_mps: float = 0.3,
+    planes: dict[str, dict] | None = None,
 ) -> dict:
     from companion.policy import OnnxPolicy
 
@@ -46,26 +50,38 @@ def probe_errors(
     if world.belief is None:
         raise ValueError(f"variant {world.cfg.variant!r} has no belief to compare")
     shadows = {float(b): GPBelief(dataclasses.replace(world.cfg.belief, extrapolation_baseline_m=float(b)), world.belief_shape, boats) for b in baselines}
-    plane = ReadingPlane(boats)  # the gp_plane variant's slopes, from the same readings
+    # the gp_plane variant's slopes from the same readings: the world's settings, and each asked-for variation of them
+    plane_cfgs = {"plane": world.cfg.plane}
+    for name, over in (planes or {}).items():
+        if name == "plane":
+            raise ValueError("probe-error: 'plane' names the world's own plane settings; give the variation another name")
+        try:
+            plane_cfgs[name] = dataclasses.replace(world.cfg.plane, **over)
+        except TypeError as e:
+            known = ", ".join(f.name for f in dataclasses.fields(world.cfg.plane))
+            raise ValueError(f"probe-error: plane setting {name!r}: {e} (known: {known})") from None
+    plane_objs = {name: ReadingPlane(boats, pc) for name, pc in plane_cfgs.items()}
     update, reset = world.belief.update, world.belief.reset
 
     def both_update(xy, z):
         update(xy, z)
         for b in shadows.values():
             b.update(xy, z)
-        plane.update(xy, z)
+        for p in plane_objs.values():
+            p.update(xy, z)
 
     def both_reset(mask=None):
         reset(mask)
         for b in shadows.values():
             b.reset(mask)
-        plane.reset(mask)
+        for p in plane_objs.values():
+            p.reset(mask)
 
     world.belief.update, world.belief.reset = both_update, both_reset
     world.reset()
     estimates = {b: [] for b in shadows}
     estimates["world"] = []  # the world's own belief (the policy's settings), as a check: its baseline's shadow must equal it
-    estimates["plane"] = []
+    estimates.update({name: [] for name in plane_objs})
     rows = np.arange(boats)
     d = world.obs_cfg.probe_distance_m
     L = world.cfg.task.depth_limit_m
@@ -84,8 +100,11 @@ def probe_errors(
         for b, belief in [*shadows.items(), ("world", world.belief)]:
             grads, _ = belief_features(belief, known_xy, heading, world.depth_reading, d, None)
             estimates[b].append(grads[keep])
-        estimates["plane"].append(plane.slopes(known_xy, heading)[keep])
+        for name, p in plane_objs.items():
+            estimates[name].append(p.slopes(known_xy, heading)[keep])
     out = {"policy": str(policy), "maps_dir": str(maps_dir), "boats": boats, "steps": steps, "randomization": dataclasses.asdict(world.cfg.randomization), "by_baseline": {}}
+    if planes:
+        out["planes"] = {}
     edge = np.concatenate(edge)
     truths = np.concatenate(truths)
 
@@ -110,7 +129,9 @@ def probe_errors(
         # where the forward gradient is what the policy must brake or turn on
         entry = {**stats(e, est, truths), "near_edge": stats(e[edge], est[edge], truths[edge])}
         if b == "plane":
-            out["plane"] = entry
+            out["plane"] = {**entry, "settings": dataclasses.asdict(plane_cfgs[b])}
+        elif b in plane_cfgs:
+            out["planes"][b] = {**entry, "settings": dataclasses.asdict(plane_cfgs[b])}
         else:
             out["by_baseline"][b if isinstance(b, str) else f"{b:g}"] = entry
     return out
