@@ -209,3 +209,29 @@ def test_probe_error_compares_plane_settings_on_the_same_readings(tiny_model, tm
     assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "radius=3"]) == 2
     assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "readings=2"]) == 2
     assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "readings"]) == 2
+
+
+def test_break_anatomy_accounts_for_every_stay_in_the_margin(tiny_model, tmp_path, lake_dir):
+    """With the margin as wide as the limit every decision is inside it: nothing
+    recovers, every break starts inside, every ended episode is a stay that
+    ended; with 0.5 m the breaks split into those from inside and outside."""
+    import json
+
+    from training.break_anatomy import break_anatomy
+    from training.cli import main
+
+    out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
+    wide = break_anatomy(str(out), str(lake_dir), boats=16, steps=120, margin_m=3.0)
+    st = wide["stays_in_margin"]
+    assert wide["episodes_ended"] > 16 and wide["breaks"] > 0
+    assert st["recovered"] == 0 and wide["breaks_from_outside_the_margin"] == 0
+    assert st["broke"] + st["episode_ended_otherwise"] == wide["episodes_ended"] and st["broke"] == wide["breaks"]
+    assert wide["steps_in_margin_before_break"]["p10"] >= 1 and 0 <= wide["deep_side"] <= 1
+    narrow = break_anatomy(str(out), str(lake_dir), boats=16, steps=120, margin_m=0.5)
+    assert narrow["breaks"] == wide["breaks"]  # the same boats on the same seeds: the margin only changes the bookkeeping
+    assert narrow["stays_in_margin"]["broke"] + narrow["breaks_from_outside_the_margin"] == narrow["breaks"]
+    assert narrow["margin_band_m"] == [0.6, 2.5]
+    j = tmp_path / "breaks.json"
+    assert main(["break-anatomy", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--json", str(j)]) == 0
+    assert json.loads(j.read_text())["boats"] == 4
+    assert main(["break-anatomy", "--policy", str(out), "--maps", str(lake_dir), "--margin", "0"]) == 2

@@ -95,6 +95,18 @@ def cmd_probe_error(a) -> int:
     return 0
 
 
+def cmd_break_anatomy(a) -> int:
+    from .break_anatomy import break_anatomy
+
+    try:
+        res = break_anatomy(a.policy, a.maps, boats=a.boats, steps=a.steps, seed=a.seed, margin_m=a.margin, config_overrides=_world_overrides(a))
+    except (TypeError, ValueError) as e:
+        print(f"break-anatomy: {e}", file=sys.stderr)
+        return 2
+    _write_json(a.json, res)
+    return 0
+
+
 def cmd_demo(a) -> int:
     from .demo import run_demo
 
@@ -314,6 +326,17 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument("--json")
     _world_args(pe)
     pe.set_defaults(func=cmd_probe_error)
+
+    ba = sub.add_parser("break-anatomy", help="how a policy's depth breaks happen: time in the margin before the limit, what it commanded there")
+    ba.add_argument("--policy", required=True, help="an ONNX policy")
+    ba.add_argument("--maps", default="data/maps/val")
+    ba.add_argument("--boats", type=int, default=100)
+    ba.add_argument("--steps", type=int, default=2000, help="decision steps of every boat (auto-reset)")
+    ba.add_argument("--margin", type=float, default=0.5, help="metres inside either limit that count as the margin (default 0.5)")
+    ba.add_argument("--seed", type=int, default=0)
+    ba.add_argument("--json")
+    _world_args(ba)
+    ba.set_defaults(func=cmd_break_anatomy)
 
     x = sub.add_parser("export", help="SB3 SAC model -> ONNX (checked against the SB3 actor)")
     x.add_argument("--model", required=True)
