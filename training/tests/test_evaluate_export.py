@@ -206,6 +206,8 @@ def test_probe_error_compares_plane_settings_on_the_same_readings(tiny_model, tm
     j = tmp_path / "probe.json"
     assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "readings=8,decay=0.9", "--json", str(j)]) == 0
     assert json.loads(j.read_text())["planes"]["readings=8,decay=0.9"]["settings"]["decay"] == 0.9
+    with pytest.raises(ValueError, match="another name"):
+        probe_errors(str(out), str(lake_dir), boats=4, steps=5, planes={"world": {"readings": 8}})
     assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "radius=3"]) == 2
     assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "readings=2"]) == 2
     assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "readings"]) == 2

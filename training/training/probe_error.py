@@ -53,8 +53,8 @@ def probe_errors(
     # the gp_plane variant's slopes from the same readings: the world's settings, and each asked-for variation of them
     plane_cfgs = {"plane": world.cfg.plane}
     for name, over in (planes or {}).items():
-        if name == "plane":
-            raise ValueError("probe-error: 'plane' names the world's own plane settings; give the variation another name")
+        if name in ("plane", "world"):
+            raise ValueError(f"probe-error: {name!r} names the world's own plane or belief; give the plane variation another name")
         try:
             plane_cfgs[name] = dataclasses.replace(world.cfg.plane, **over)
         except TypeError as e:
