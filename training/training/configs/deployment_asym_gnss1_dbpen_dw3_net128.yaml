@@ -1,0 +1,47 @@
+# deployment_asym_gnss1_dbpen_net128.yaml (default.onnx's recipe) with r_depth weighted 3
+# instead of 1 (alpha_3 of the paper's reward): at a depth limit the shaping costs 3 per
+# step against about 1 per step of progress at full speed, so the water near the limits
+# costs more than the way around it. break-anatomy showed default.onnx's breaks come from
+# the last half metre of momentum inside the 0.5 m margin; this asks whether a policy that
+# is paid to keep out of the margin breaks less (docs/training.md).
+name: deployment-asym-gnss1-dbpen-dw3
+seed: 0
+total_timesteps: 2000000
+n_envs: 16
+world:
+  variant: gp
+  randomization:
+    current_max_mps: 0.1
+    latency_mean_s: 0.05
+    latency_jitter_s: 0.03
+    sbes_noise_m: [0.01, 0.08]
+    sbes_dropout: 0.05
+    sbes_age_max_s: 0.1
+    thruster_asymmetry: 0.1
+    compass: true
+    compass_noise_deg: 2.0
+    compass_bias_deg: 5.0
+    compass_age_max_s: 0.1
+    gnss_noise_m: 0.01
+  maps_dir: data/maps/train
+  mixer: {slew_per_s: 4.0}
+  reward: {depth_break_failure: -250.0, depth_weight: 3.0}
+sac:
+  learning_rate: 0.0003
+  buffer_size: 1000000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 4
+  learning_starts: 10000
+  ent_coef: auto
+  net_arch: [128, 128]
+eval_maps_dir: data/maps/val
+eval_every_steps: 50000
+eval_episodes: 200
+checkpoint_every_steps: 250000
+test_maps_dir: data/maps/test
+test_episodes: 1000
+torch_threads: 1
+critic_features: true
