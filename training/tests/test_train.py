@@ -25,6 +25,8 @@ def write_config(tmp_path, lake_dir, total=600):
         "checkpoint_every_steps": 300,
         "test_maps_dir": str(lake_dir),
         "test_episodes": 10,
+        "keep_snapshots": 1,
+        "rescore_episodes": 6,
         "runs_dir": str(tmp_path / "runs"),
     }
     path = tmp_path / "smoke.yaml"
@@ -45,6 +47,18 @@ def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir
     assert [int(r["timesteps"]) for r in rows] == [300, 600]
     assert all(0.0 <= float(r["success_rate"]) <= 1.0 for r in rows)
     assert TrainConfig.load(run / "config.yaml").world["variant"] == "gp"
+    # One snapshot kept (keep_snapshots: 1): the best held-out evaluation's, the earlier of equals.
+    scores = [float(r["success_rate"]) for r in rows]
+    best_step = int(rows[scores.index(max(scores))]["timesteps"])
+    assert [p.name for p in (run / "snapshots").iterdir()] == [f"step_{best_step:09d}.zip"]
+    # finalize re-scored it and the final model on fresh held-out episodes and exported the better.
+    with open(run / "rescore.csv") as f:
+        rescored = list(csv.DictReader(f))
+    assert [r["model"] for r in rescored] == [f"snapshots/step_{best_step:09d}.zip", "final_model.zip"]
+    (chosen,) = [r for r in rescored if r["selected"] == "1"]
+    assert float(chosen["score"]) == max(float(r["score"]) for r in rescored)
+    assert json.loads((run / "eval_test.json").read_text())["model"] == chosen["model"]
+    assert (run / "selected_model.zip").read_bytes() == (run / chosen["model"]).read_bytes()
     # Resume to a larger budget: continues from the checkpoint, appends to eval.csv.
     assert cli(["train", "--resume", str(run), "--total-timesteps", "900"]) == 0
     with open(run / "eval.csv") as f:
@@ -62,6 +76,23 @@ def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir
     md = (out / "tables.md").read_text()
     assert f"| `{run.name}` | gp-smoke-net32 |" in md and (out / "learning_curves.png").stat().st_size > 5000  # not a paper row: its own key
     assert list(out.glob("trajectories_gp-smoke-net32_seed0.png"))  # tracks over the map with the belief
+
+
+def test_keep_snapshot_keeps_the_best_n_and_the_earlier_of_equals(tmp_path):
+    from stable_baselines3 import SAC
+
+    from training.train import keep_snapshot, snapshot_path
+
+    model = SAC("MlpPolicy", "Pendulum-v1", buffer_size=100, learning_starts=10, batch_size=8, policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")
+    top = []
+    for step, score in ((100, 0.2), (200, 0.5), (300, 0.3), (400, 0.5), (500, 0.1), (600, 0.6)):
+        keep_snapshot(model, tmp_path, step, score, 3, top)
+    assert top == [(0.6, 600), (0.5, 200), (0.5, 400)]
+    assert sorted(p.name for p in (tmp_path / "snapshots").iterdir()) == [snapshot_path(tmp_path, s).name for s in (200, 400, 600)]
+    keep_snapshot(model, tmp_path, 700, 0.5, 3, top)  # equal to the worst kept: the earlier one stays
+    assert [s for _, s in top] == [600, 200, 400] and not snapshot_path(tmp_path, 700).exists()
+    keep_snapshot(model, tmp_path / "none", 100, 0.9, 0, [])  # keep 0: nothing written
+    assert not (tmp_path / "none").exists()
 
 
 def test_a_checkpoint_stopped_mid_write_leaves_the_previous_one_whole(tmp_path, monkeypatch):

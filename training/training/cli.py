@@ -190,7 +190,7 @@ def cmd_export(a) -> int:
 def cmd_finalize(a) -> int:
     from .report import finalize
 
-    res = finalize(a.run, maps_dir=a.maps, episodes=a.episodes, seed=a.seed)
+    res = finalize(a.run, maps_dir=a.maps, episodes=a.episodes, seed=a.seed, rescore_episodes=a.rescore)
     _write_json(None, res)
     return 0
 
@@ -358,6 +358,13 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--maps", default="data/maps/test")
     f.add_argument("--episodes", type=int, default=1000)
     f.add_argument("--seed", type=int, default=0)
+    f.add_argument(
+        "--rescore",
+        type=int,
+        default=None,
+        metavar="N",
+        help="fresh held-out episodes per candidate (kept snapshots, final model) to choose the exported one by (default: the run's rescore_episodes, 1000; 0: best_model.zip)",
+    )
     f.set_defaults(func=cmd_finalize)
 
     r = sub.add_parser("report", help="runs -> the paper's tables (Markdown) and learning curves (PNG)")

@@ -1,6 +1,6 @@
 """Turn training runs into the paper's tables and learning curves.
 
-    python -m training finalize runs/train/<run>     # best model -> policy.onnx, 1000 test episodes -> eval_test.json
+    python -m training finalize runs/train/<run>     # the kept snapshots re-scored on fresh held-out episodes, the best -> policy.onnx, 1000 test episodes -> eval_test.json
     python -m training report --runs runs/train --out training/results
 
 ``report`` reads every run directory (``config.yaml``, ``eval.csv`` and, when
@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import json
 import re
+import shutil
 from collections import defaultdict
 from pathlib import Path
 
@@ -54,13 +55,78 @@ DEFAULT_NET_ARCH = [256, 256]
 METRICS = [("success_rate", "SR (%) ↑", 100.0), ("efficiency_score", "ES ↑", 1.0), ("depth_break_rate", "DB (%) ↓", 100.0), ("velocity_smoothness", "VS ↓", 1.0), ("heading_smoothness", "HS ↓", 1.0)]
 
 
-def finalize(run_dir: str | Path, maps_dir: str = "data/maps/test", episodes: int = 1000, seed: int = 0) -> dict:
-    """Export the run's best (else final) model and evaluate it on unseen maps."""
-    from .evaluate import evaluate, write_episodes_csv
-    from .export import export_onnx, max_abs_difference
+def rescore(run_dir: str | Path, episodes: int, seed: int | None = None) -> dict | None:
+    """Run the run's candidate networks for ``episodes`` fresh episodes on its
+    held-out lakes and copy the best (by the run's ``best_by``) to
+    ``selected_model.zip``; the table goes to ``rescore.csv``.
+
+    Candidates: the kept snapshots (``snapshots/step_<n>.zip``; for a run
+    made before they were kept, ``best_model.zip``) and ``final_model.zip``.
+    Returns the winner's row, or None where there is no candidate.
+    """
+    from tqdm import tqdm
+
+    from .config import WorldConfig
+    from .export import load_model
+    from .mapset import MapSet
+    from .train import RESCORE_SEED, TrainConfig, evaluate_sb3
+    from .world import BoatWorld
 
     run = Path(run_dir)
-    model = run / "best_model.zip"
+    snaps = sorted((run / "snapshots").glob("step_*.zip"))
+    cands = snaps or [p for p in (run / "best_model.zip",) if p.exists()]
+    cands += [p for p in (run / "final_model.zip",) if p.exists()]
+    if episodes <= 0 or not cands:
+        return None
+    cfg = TrainConfig.load(run / "config.yaml")
+    wc = WorldConfig.from_any(yaml.safe_load((run / "world_config.yaml").read_text()))
+    maps = MapSet.from_dir(cfg.eval_maps_dir, wc.task)
+    world = BoatWorld(min(100, episodes), wc, seed=0, maps=maps, critic_features=cfg.critic_features)
+    heldout = {}
+    if (run / "eval.csv").exists():
+        with open(run / "eval.csv") as f:
+            heldout = {int(r["timesteps"]): r for r in csv.DictReader(f)}
+    rows = []
+    for path in tqdm(cands, desc=f"re-scoring {run.name} ({episodes} episodes each)", unit="model"):
+        step = int(path.stem.split("_")[1]) if path.stem.startswith("step_") else None
+        if path.name == "final_model.zip":
+            step = cfg.total_timesteps
+        res = evaluate_sb3(load_model(path), world, episodes, seed=RESCORE_SEED if seed is None else seed)
+        h = heldout.get(step, {}) if step is not None else {}
+        rows.append({
+            "model": str(path.relative_to(run)),
+            "timesteps": step if step is not None else "",
+            "heldout_success_rate": float(h["success_rate"]) if h else "",
+            "heldout_depth_break_rate": float(h["depth_break_rate"]) if h else "",
+            **{k: round(v, 4) for k, v in res.items()},
+            "score": round(cfg.score(res), 4),
+        })
+    best = max(rows, key=lambda r: r["score"])  # the first of equals: the earlier snapshot
+    for r in rows:
+        r["selected"] = int(r is best)
+    with open(run / "rescore.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    shutil.copyfile(run / best["model"], run / "selected_model.zip")
+    return best
+
+
+def finalize(run_dir: str | Path, maps_dir: str = "data/maps/test", episodes: int = 1000, seed: int = 0, rescore_episodes: int | None = None) -> dict:
+    """Export the run's chosen model and evaluate it on unseen maps.
+
+    The chosen model: the best of the candidates re-scored on fresh held-out
+    episodes (``rescore``; ``rescore_episodes`` None takes the run's config,
+    1,000 by default), else ``best_model.zip``, else ``final_model.zip``."""
+    from .evaluate import evaluate, write_episodes_csv
+    from .export import export_onnx, max_abs_difference
+    from .train import TrainConfig
+
+    run = Path(run_dir)
+    if rescore_episodes is None:
+        rescore_episodes = TrainConfig.load(run / "config.yaml").rescore_episodes if (run / "config.yaml").exists() else 0
+    chosen = rescore(run, rescore_episodes)
+    model = run / "selected_model.zip" if chosen else run / "best_model.zip"
     if not model.exists():
         model = run / "final_model.zip"
     if not model.exists():
@@ -69,7 +135,9 @@ def finalize(run_dir: str | Path, maps_dir: str = "data/maps/test", episodes: in
     diff = max_abs_difference(model, onnx)
     res, ep = evaluate(str(onnx), maps_dir, episodes=episodes, seed=seed)
     res["onnx_max_abs_difference"] = diff
-    res["model"] = model.name
+    res["model"] = chosen["model"] if chosen else model.name
+    if chosen:
+        res["rescore"] = {k: chosen[k] for k in ("timesteps", "success_rate", "depth_break_rate", "heldout_success_rate")} | {"episodes": rescore_episodes}
     (run / "eval_test.json").write_text(json.dumps(res, indent=2) + "\n")
     write_episodes_csv(run / "eval_test.episodes.csv", ep)
     return res

@@ -137,6 +137,19 @@ class TrainConfig:
     from winning by breaking depth rarely. If no evaluation reaches it, the
     best of those below it is kept."""
 
+    keep_snapshots: int = 5
+    """The networks of the best N held-out evaluations (by ``best_by``) are
+    kept as ``snapshots/step_<n>.zip`` for ``finalize`` to re-score. The
+    held-out evaluation replays the same episodes every time (one seed), so
+    the best of 40 evaluations flatters the snapshot it picks: measured up to
+    17 points (docs/training.md, "Choosing the snapshot"). 0 keeps none."""
+    rescore_episodes: int = 1000
+    """``finalize`` runs each kept snapshot and the final model for this many
+    fresh episodes on the held-out lakes (another seed than the evaluations
+    during training), exports the best of them by ``best_by`` as the run's
+    policy and records them in ``rescore.csv``; 0: export ``best_model.zip``
+    as before."""
+
     def __post_init__(self) -> None:
         if self.warmup not in ("random", "policy"):
             raise ValueError(f"warmup: expected 'random' or 'policy', got {self.warmup!r}")
@@ -144,6 +157,8 @@ class TrainConfig:
             raise ValueError(f"best_by: expected one of {sorted(BEST_BY)}, got {self.best_by!r}")
         if not 0.0 <= self.best_min_success <= 1.0:
             raise ValueError(f"best_min_success: a success rate in [0, 1], got {self.best_min_success!r}")
+        if self.keep_snapshots < 0 or self.rescore_episodes < 0:
+            raise ValueError(f"keep_snapshots and rescore_episodes: 0 or more, got {self.keep_snapshots!r} and {self.rescore_episodes!r}")
 
     def score(self, res: dict) -> float:
         """The held-out evaluation's score that ``best_by`` ranks snapshots by."""
@@ -199,12 +214,18 @@ def run_name(cfg: TrainConfig) -> str:
     return f"{label}__{cfg.name}__{cfg.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
 
 
-def evaluate_sb3(model, world, episodes: int) -> dict:
+HELDOUT_SEED = 12345
+"""The held-out evaluations during training: the same episodes every time."""
+RESCORE_SEED = 777
+"""``finalize``'s re-scoring: other episodes on the same lakes."""
+
+
+def evaluate_sb3(model, world, episodes: int, seed: int = HELDOUT_SEED) -> dict:
     """Deterministic episodes of an SB3 model in a BoatWorld (fixed seed each call)."""
     from .rollout import run_episodes
     from .world import DEPTH_BREAK, SUCCESS
 
-    world.seed(12345)
+    world.seed(seed)
     ep = run_episodes(world, lambda w: model.predict(w.obs, deterministic=True)[0], episodes)
     success = ep["outcome"] == SUCCESS
     return {
@@ -244,6 +265,9 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
             self.next_ckpt = (n // cfg.checkpoint_every_steps + 1) * cfg.checkpoint_every_steps
             rows = _eval_rows(run_dir / "eval.csv")
             self.best = max([cfg.score(r) for r in rows] or [-100.0])
+            # the kept snapshots that this run's evaluations still list (a resume
+            # set aside the later ones: their files stay, and stay candidates)
+            self.top = [(cfg.score(r), int(r["timesteps"])) for r in rows if snapshot_path(run_dir, int(r["timesteps"])).exists()]
             self.wall_offset = float(rows[-1]["wall_s"]) if rows else 0.0
 
         def _on_step(self):
@@ -264,6 +288,7 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
                 if cfg.score(res) > self.best:
                     self.best = cfg.score(res)
                     self.model.save(run_dir / "best_model.zip")
+                keep_snapshot(self.model, run_dir, n, cfg.score(res), cfg.keep_snapshots, self.top)
                 tqdm.write(f"[{n:,} steps] eval: success {res['success_rate']:.3f}, depth breaks {res['depth_break_rate']:.3f} ({time.time() - t0:.0f} s)")
             if n >= self.next_ckpt:
                 self.next_ckpt += cfg.checkpoint_every_steps
@@ -272,6 +297,29 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
 
     start_time = time.time()
     return [Progress(), EvalAndCheckpoint()]
+
+
+def snapshot_path(run_dir: Path, step: int) -> Path:
+    return Path(run_dir) / "snapshots" / f"step_{step:09d}.zip"
+
+
+def keep_snapshot(model, run_dir: Path, step: int, score: float, keep: int, top: list[tuple[float, int]]) -> None:
+    """Save ``model`` as the snapshot of ``step`` if its held-out score is
+    among the ``keep`` best so far (``top``: (score, step) of the kept ones,
+    updated here); the one it pushes out is deleted. Ties keep the earlier."""
+    if keep <= 0:
+        return
+    rank = lambda t: (-t[0], t[1])  # noqa: E731 -- higher score first, then earlier
+    if len(top) >= keep and rank((score, step)) >= max(rank(t) for t in top):
+        return
+    path = snapshot_path(run_dir, step)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    model.save(path)
+    top.append((score, step))
+    top.sort(key=rank)
+    while len(top) > keep:
+        _, dropped = top.pop()
+        snapshot_path(run_dir, dropped).unlink(missing_ok=True)
 
 
 def _eval_rows(path: Path) -> list[dict]:
