@@ -91,6 +91,8 @@ def rescore(run_dir: str | Path, episodes: int, seed: int | None = None) -> dict
         step = int(path.stem.split("_")[1]) if path.stem.startswith("step_") else None
         if path.name == "final_model.zip":
             step = cfg.total_timesteps
+        elif path.name == "best_model.zip" and heldout:  # the first evaluation of the best score
+            step = max(heldout, key=lambda n: (cfg.score(heldout[n]), -n))
         res = evaluate_sb3(load_model(path), world, episodes, seed=RESCORE_SEED if seed is None else seed)
         h = heldout.get(step, {}) if step is not None else {}
         rows.append({
