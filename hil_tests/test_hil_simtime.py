@@ -81,8 +81,10 @@ def test_a_slow_start_up_changes_nothing_in_the_mission(tmp_path, lakes):
     runs = [run("unused", 0, 0, SHIPPED, tmp_path / f"delay{d}", mission_s=15.0, faults=faults, maps=one, start_delay_s=d) for d in (0.0, 2.0)]
     assert runs[1]["armed_at_s"] >= runs[0]["armed_at_s"] + 1.0  # the late start really was later on the firmware's clock
     assert runs[0]["outcome"] == runs[1]["outcome"] and runs[0]["summary"]["samples"] == runs[1]["summary"]["samples"]
-    # Up to the companion's last sample: after its stop the world runs on for as long as the wall clock says.
-    end_s = runs[0]["summary"]["samples"] * 0.2
+    # Up to the companion's last samples: after its stop the world runs on for as long as the wall
+    # clock says, and the stop command itself lands when the wall clock lets it (on a loaded
+    # machine the last 0.3 s differed by a few micrometres), so the last half second is left out.
+    end_s = runs[0]["summary"]["samples"] * 0.2 - 0.5
     a, b = ([p for p in r["track_since_armed"] if p[0] <= end_s] for r in runs)
     assert len(a) > 400  # > 4 s of mission
     assert a[0][1:] == b[0][1:] and math.hypot(a[0][1] - runs[0]["start_xy"][0], a[0][2] - runs[0]["start_xy"][1]) < 0.05  # held at the start until armed

@@ -42,7 +42,10 @@ class Supervisor:
                 return Stop("stopped", f"depth {s.depth_m:.2f} m too shallow (limit {m.shallow_limit_m:g} m)")
         if (t - (self.last_fix_us or self.first_us)) * 1e-6 > m.timeouts.gnss_s:
             return Stop("stopped", "GNSS fix lost")
-        if (t - (self.last_fresh_depth_us or self.first_us)) * 1e-6 > m.timeouts.sbes_s:
+        # The firmware's time of its last reading where it has one: a link drop hides
+        # samples from the companion, not readings from the firmware.
+        last_reading_us = int(s.depth_time_us) or self.last_fresh_depth_us or self.first_us
+        if (t - last_reading_us) * 1e-6 > m.timeouts.sbes_s:
             return Stop("stopped", "echosounder silent")
         if compass_deg is not None:
             self.last_compass_us = t

@@ -18,8 +18,10 @@ def mission(**kw):
     return Mission(**base)
 
 
-def sample(t_s, seq=100, depth=1.5, fresh=1, fix=3, failsafe=0):
-    return SimpleNamespace(time_us=int(t_s * 1e6), seq=seq, depth_m=depth, depth_fresh=fresh, fix_type=fix, failsafe=failsafe)
+def sample(t_s, seq=100, depth=1.5, fresh=1, fix=3, failsafe=0, depth_time_s=None):
+    """depth_time_s: the firmware's time of its last reading (None: none yet, 0 on the wire)."""
+    depth_us = 0 if depth_time_s is None else int(depth_time_s * 1e6)
+    return SimpleNamespace(time_us=int(t_s * 1e6), seq=seq, depth_m=depth, depth_fresh=fresh, fix_type=fix, failsafe=failsafe, depth_time_us=depth_us)
 
 
 def run(sup, samples, xy=(10.0, 10.0), obs=None):
@@ -46,6 +48,21 @@ def test_silence_of_either_sensor_beyond_its_timeout_stops():
     assert s.reason == "echosounder silent"
     s = run(Supervisor(mission()), [sample(10 + 0.2 * k, fix=3 if k < 2 else 0) for k in range(10)])
     assert s.reason == "GNSS fix lost"
+
+
+def test_echosounder_silence_is_the_firmwares_reading_age_not_the_samples_the_link_lost():
+    # Samples 10.0-10.4 s, then a link drop: the companion sees the next sample at 12.6 s.
+    seen = [sample(10 + 0.2 * k, depth_time_s=10 + 0.2 * k - 0.1) for k in range(3)]
+    # The firmware kept hearing the sounder: the reading at 12.5 s is not fresh in this sample
+    # (it went out in one the companion missed), but it is 0.1 s old.
+    sup = Supervisor(mission())
+    assert run(sup, [*seen, sample(12.6, fresh=0, depth_time_s=12.5)]) is None
+    # The sounder went quiet during the drop: its last reading is 2.2 s old.
+    sup = Supervisor(mission())
+    assert run(sup, [*seen, sample(12.6, fresh=0, depth_time_s=10.3)]).reason == "echosounder silent"
+    # A firmware that rebooted (its clock restarted) is judged by its new clock.
+    sup = Supervisor(mission())
+    assert run(sup, [*seen, sample(0.6, fresh=0, depth_time_s=0.5)]) is None
 
 
 def test_target_geofence_nonfinite_and_firmware_failsafe():
