@@ -46,7 +46,7 @@ class Timeouts:
     sample_s: float = 1.0
     """No ASV_SAMPLE for this long: link lost."""
     sbes_s: float = 1.0
-    """No fresh depth reading for this long: echosounder silent."""
+    """No depth reading for this long (the firmware's time of its last one, so a link drop does not count): echosounder silent."""
     gnss_s: float = 1.0
     """No GNSS fix for this long: fix lost."""
     compass_s: float = 1.0
