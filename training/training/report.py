@@ -461,7 +461,7 @@ def runs_markdown(runs: list[dict]) -> str:
     """Every run, its held-out curve summed up beside its test; then how far
     the best held-out evaluation and the second half's mean lie from the test,
     over the runs that have both."""
-    lines = ["### Runs\n", "Held-out: 200 validation episodes per evaluation (the run's config says how many); \"best\" is the snapshot tested; \"2nd half\" the mean of the evaluations after half the run's last step.\n",
+    lines = ["### Runs\n", "Held-out: 200 validation episodes per evaluation (the run's config says how many); \"best\" is the snapshot tested (where `finalize` re-scored the kept snapshots and chose another, that one and the best); \"2nd half\" the mean of the evaluations after half the run's last step.\n",
              "| run | variant | steps | wall (min) | held-out: last | best (at) | 2nd half | test success |", "|---|---|---|---|---|---|---|---|"]
     over, under = [], []
     for r in runs:
@@ -471,7 +471,12 @@ def runs_markdown(runs: list[dict]) -> str:
         if h is None:
             lines.append(f"| `{r['dir'].name}` | {r['key']} | — | — | — | — | — | {test_cell} |")
             continue
-        lines.append(f"| `{r['dir'].name}` | {r['key']} | {h['steps']:,} | {h['wall_s'] / 60:.0f} | {h['last'] * 100:.1f} % | {h['best'] * 100:.1f} % ({h['best_at'] / 1e6:.3g} M) | {h['second_half'] * 100:.1f} % | {test_cell} |")
+        best_cell = f"{h['best'] * 100:.1f} % ({h['best_at'] / 1e6:.3g} M)"
+        chosen = (r.get("test", {}).get("rescore") or {}).get("timesteps")
+        if isinstance(chosen, int) and chosen != h["best_at"]:  # finalize's re-scoring tested another snapshot
+            at = {c[0]: c[1] for c in r["curve"]}.get(chosen)
+            best_cell = (f"{at * 100:.1f} %" if at is not None else "—") + f" ({chosen / 1e6:.3g} M, re-scored; best {h['best'] * 100:.1f} % at {h['best_at'] / 1e6:.3g} M)"
+        lines.append(f"| `{r['dir'].name}` | {r['key']} | {h['steps']:,} | {h['wall_s'] / 60:.0f} | {h['last'] * 100:.1f} % | {best_cell} | {h['second_half'] * 100:.1f} % | {test_cell} |")
         if test is not None and h["best"] > 0 and r["test"].get("model", "best_model.zip") == "best_model.zip":
             # (a run that never succeeded says nothing about selection, nor one whose test was of another snapshot)
             over.append((h["best"] - test) * 100)
