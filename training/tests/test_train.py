@@ -522,6 +522,34 @@ def test_report_runs_table_sets_the_best_held_out_evaluation_beside_the_test(tmp
     assert "Over the 2 runs with a test and some success: the best held-out evaluation is 20.0 ± 14.1 points above the test of that snapshot, and the test 5.0 ± 7.1 points below the mean" in md
 
 
+def test_report_gap_counts_a_re_scored_run_only_where_it_tested_the_best_held_out_snapshot(tmp_path):
+    """A run whose re-scoring kept the best held-out snapshot tested that
+    snapshot and belongs in the best-vs-test summary; one whose re-scoring
+    chose another does not (its test says nothing of the best's flattery)."""
+    import yaml
+
+    from training.report import load_runs, runs_markdown
+
+    for name, curve, test, chosen in (
+        ("gp__paper__0__20260101-100000", [0.1, 0.6, 0.4, 0.6], 0.5, None),  # best_model.zip: best 60, test 50, 2nd half 50
+        ("gp__paper__1__20260101-100000", [0.0, 0.3, 0.8, 0.4], 0.7, 300000),  # re-scoring kept the best (300 k): 80 vs 70, 2nd half 60
+        ("gp__paper__2__20260101-100000", [0.0, 0.2, 0.9, 0.5], 0.2, 400000),  # re-scoring chose 400 k over the best: left out
+    ):
+        d = tmp_path / name
+        d.mkdir()
+        (d / "config.yaml").write_text(yaml.safe_dump({"name": "paper", "seed": int(name.split("__")[2]), "world": {"variant": "gp"}}))
+        rows = "".join(f"{(i + 1) * 100000},{(i + 1) * 60.0},{sr},0.0,300\n" for i, sr in enumerate(curve))
+        (d / "eval.csv").write_text("timesteps,wall_s,success_rate,depth_break_rate,mean_episode_length\n" + rows)
+        res = {"success_rate": test, "model": "best_model.zip"}
+        if chosen is not None:
+            res |= {"model": f"snapshots/step_{chosen:010d}.zip", "rescore": {"timesteps": chosen, "success_rate": 0.5, "depth_break_rate": 0.1, "heldout_success_rate": 0.5, "episodes": 1000}}
+        (d / "eval_test.json").write_text(json.dumps(res))
+    md = runs_markdown(load_runs(tmp_path))
+    assert "| `gp__paper__2__20260101-100000` | gp | 400,000 | 4 | 50.0 % | 50.0 % (0.4 M, re-scored; best 90.0 % at 0.3 M) | 70.0 % | 20.0 % |" in md.splitlines()
+    # best - test: 10 and 10 points; test - 2nd half: 0 and +10
+    assert "Over the 2 runs with a test and some success: the best held-out evaluation is 10.0 ± 0.0 points above the test of that snapshot, and the test 5.0 ± 7.1 points above the mean" in md
+
+
 def test_best_by_keeps_the_safer_snapshot_when_asked():
     """The held-out rows of gp__deployment-asym-gnss__0 at 850 k and 1.55 M: by
     success the later one wins (59 % vs 57 %), by success less depth breaks the

@@ -477,7 +477,10 @@ def runs_markdown(runs: list[dict]) -> str:
             at = {c[0]: c[1] for c in r["curve"]}.get(chosen)
             best_cell = (f"{at * 100:.1f} %" if at is not None else "—") + f" ({chosen / 1e6:.3g} M, re-scored; best {h['best'] * 100:.1f} % at {h['best_at'] / 1e6:.3g} M)"
         lines.append(f"| `{r['dir'].name}` | {r['key']} | {h['steps']:,} | {h['wall_s'] / 60:.0f} | {h['last'] * 100:.1f} % | {best_cell} | {h['second_half'] * 100:.1f} % | {test_cell} |")
-        if test is not None and h["best"] > 0 and r["test"].get("model", "best_model.zip") == "best_model.zip":
+        tested_best = r["test"].get("model", "best_model.zip") == "best_model.zip" if test is not None else False
+        if isinstance(chosen, int) and r["test"].get("model", "").startswith("snapshots/"):
+            tested_best = chosen == h["best_at"]  # re-scoring kept the best held-out snapshot after all
+        if test is not None and h["best"] > 0 and tested_best:
             # (a run that never succeeded says nothing about selection, nor one whose test was of another snapshot)
             over.append((h["best"] - test) * 100)
             under.append((test - h["second_half"]) * 100)
