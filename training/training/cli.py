@@ -187,6 +187,21 @@ def cmd_export(a) -> int:
     return 0 if diff <= 1e-5 else 1
 
 
+def cmd_ensemble(a) -> int:
+    from companion.policy import OnnxPolicy
+
+    from .ensemble import ensemble_onnx
+
+    try:
+        out = ensemble_onnx(a.policies, a.out)
+    except (FileNotFoundError, ValueError) as e:
+        print(f"ensemble: {e}", file=sys.stderr)
+        return 2
+    pol = OnnxPolicy(out)
+    print(f"wrote {out}: the mean action of {len(a.policies)} policies, observation {pol.variant!r} ({pol.obs_size} inputs)")
+    return 0
+
+
 def cmd_finalize(a) -> int:
     from .report import finalize
 
@@ -342,6 +357,11 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--model", required=True)
     x.add_argument("--out", required=True)
     x.set_defaults(func=cmd_export)
+
+    en = sub.add_parser("ensemble", help="several ONNX policies -> one whose action is their mean (observations must nest, e.g. gp in gp_plane)")
+    en.add_argument("policies", nargs="+", help="exported ONNX policies")
+    en.add_argument("--out", required=True)
+    en.set_defaults(func=cmd_ensemble)
 
     lt = sub.add_parser("train-lstm", help="the LSTM baseline's gradient estimator (frozen, numpy runtime)")
     lt.add_argument("--maps", default="data/maps/train")

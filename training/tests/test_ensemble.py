@@ -1,0 +1,76 @@
+import json
+
+import numpy as np
+import pytest
+
+from companion.policy import OnnxPolicy
+from training.ensemble import ensemble_onnx
+from training.export import export_onnx
+
+DEPLOYMENT = {"randomization": "deployment", "mixer": {"slew_per_s": 4.0}}
+
+
+def _policy(tmp_path, lake_dir, name, seed, **world):
+    """An untrained SAC actor (random weights) exported with its world config."""
+    from stable_baselines3 import SAC
+
+    from training.config import WorldConfig
+    from training.envs import make_vec_env
+
+    wc = WorldConfig.from_any({"maps_dir": str(lake_dir), **world}).to_dict()
+    model = SAC("MlpPolicy", make_vec_env(2, wc, seed=0), policy_kwargs={"net_arch": [16, 16]}, device="cpu", seed=seed)
+    model.save(tmp_path / f"{name}.zip")
+    return export_onnx(tmp_path / f"{name}.zip", tmp_path / f"{name}.onnx", world_config=wc)
+
+
+def test_the_ensemble_acts_as_the_mean_of_its_members_on_their_own_observations(tmp_path, lake_dir):
+    """The members read their own observations of the same boats: the gp
+    network the gp world's, the gp_plane network the gp_plane world's (same
+    seed, same commands); the ensemble, given only the gp_plane observation,
+    returns the mean of their actions."""
+    from training.config import WorldConfig
+    from training.world import BoatWorld
+
+    gp = _policy(tmp_path, lake_dir, "gp", 1, variant="gp", **DEPLOYMENT)
+    plane = _policy(tmp_path, lake_dir, "plane", 2, variant="gp_plane", **DEPLOYMENT)
+    ens = ensemble_onnx([gp, plane], tmp_path / "ens.onnx")
+    obs = {}
+    for v in ("gp", "gp_plane"):
+        world = BoatWorld(6, WorldConfig.from_any({"variant": v, "maps_dir": str(lake_dir), **DEPLOYMENT}), seed=4)
+        world.reset()
+        rng = np.random.default_rng(0)
+        for _ in range(25):
+            o = world.step(rng.uniform(-1, 1, (6, 2)).astype(np.float32)).obs
+        obs[v] = o
+    pol = OnnxPolicy(ens)
+    assert pol.variant == "gp_plane" and pol.obs_size == 76 and pol.world_config["variant"] == "gp_plane"
+    want = (OnnxPolicy(gp)(obs["gp"]) + OnnxPolicy(plane)(obs["gp_plane"])) / 2
+    got = pol(obs["gp_plane"])
+    assert np.abs(got - want).max() < 1e-6
+    assert np.abs(OnnxPolicy(gp)(obs["gp"]) - OnnxPolicy(plane)(obs["gp_plane"])).max() > 1e-2  # the members do differ
+    members = json.loads(pol.metadata["asv.ensemble"])
+    assert [m["variant"] for m in members] == ["gp", "gp_plane"] and pol.metadata["asv.source_model"] == "ensemble of 2"
+
+
+def test_the_ensemble_refuses_members_that_see_another_world(tmp_path, lake_dir):
+    from training.cli import main
+
+    gp = _policy(tmp_path, lake_dir, "gp", 1, variant="gp")
+    cases = {
+        "gradients come from 'true'": _policy(tmp_path, lake_dir, "priv", 2, variant="privileged"),  # same names, other source
+        "extrapolates": _policy(tmp_path, lake_dir, "plain", 3, variant="gp_plain"),
+        "belief differs": _policy(tmp_path, lake_dir, "ls", 4, variant="gp", belief={"lengthscale_m": 5.0}),
+        "steps back": _policy(tmp_path, lake_dir, "lags", 5, variant="gp", frame_stride=2),
+        "depth limit": _policy(tmp_path, lake_dir, "deep", 6, variant="gp", task={"depth_limit_m": 4.0}),
+    }
+    for message, other in cases.items():
+        with pytest.raises(ValueError, match=message):
+            ensemble_onnx([gp, other], tmp_path / "bad.onnx")
+    assert not (tmp_path / "bad.onnx").exists()
+    with pytest.raises(ValueError, match="at least two"):
+        ensemble_onnx([gp], tmp_path / "one.onnx")
+    assert main(["ensemble", str(gp), str(cases["belief differs"]), "--out", str(tmp_path / "bad.onnx")]) == 2
+    assert main(["ensemble", str(gp), str(tmp_path / "missing.onnx"), "--out", str(tmp_path / "bad.onnx")]) == 2
+    # the same variant twice (two seeds) is the plain case; the world's randomization may differ
+    assert main(["ensemble", str(gp), str(_policy(tmp_path, lake_dir, "gp2", 7, variant="gp", **DEPLOYMENT)), "--out", str(tmp_path / "two.onnx")]) == 0
+    assert OnnxPolicy(tmp_path / "two.onnx").obs_size == 60
