@@ -160,6 +160,7 @@ def soak(
     sim_supervisor: bool = False,
     reuse_loop: dict | None = None,
     gnss_noise_m: float | None = None,
+    first: int = 0,
 ) -> dict:
     """Both sides with the deployment effects on (randomization "deployment", the
     default: the loop always has the boat's view of heading), or with the
@@ -172,20 +173,24 @@ def soak(
     simulator's options; each mission's effects come from the same episode
     draws) and only the simulator side runs -- seconds instead of minutes.
     `gnss_noise_m`: a GNSS position error (m per coordinate and fix) on both
-    sides; None: the randomization's (0 in "deployment")."""
+    sides; None: the randomization's (0 in "deployment").
+    `first`: the number of the first mission (missions first .. first +
+    missions - 1), to fly more missions than an earlier soak without
+    repeating its."""
     slew = None
     if sim_slew == "firmware":
         slew = float((fw_params or {}).get("SLEW", firmware_params()["SLEW"]))
     policy = OnnxPolicy(policy_path)
     rows = []
     t0 = time.monotonic()
-    for k in range(missions):
+    old_rows = {r["mission"]: r for r in reuse_loop["rows"]} if reuse_loop is not None else {}
+    for k in range(first, first + missions):
         mi = k % maps.n_maps
         one = MapSet([maps.maps[mi]], maps.task)
         sim_ok, faults = simulate(policy, one, seed=k, randomization=randomization, slew_per_s=slew, supervisor=sim_supervisor, gnss_noise_m=gnss_noise_m)
         if reuse_loop is not None:
-            old = reuse_loop["rows"][k]
-            assert old["mission"] == k and old["lake"] == one.names[0], (old["mission"], old["lake"], k, one.names[0])
+            old = old_rows[k]
+            assert old["lake"] == one.names[0], (old["lake"], k, one.names[0])
             rows.append(dict(old, sim_success=sim_ok))
             log(f"{k:3d} {old['lake']}: sim {'success' if sim_ok else 'fail':7s} | loop {old['hil_outcome']} ({old['hil_reason']}; world: {old.get('world_outcome')}) [reused]")
             continue
@@ -215,6 +220,7 @@ def soak(
     agree = sum(r["sim_success"] == r["hil_success"] for r in rows) / len(rows)
     return {
         "missions": len(rows),
+        "first_mission": first,
         "policy": str(policy_path),
         "clock": clock,
         "randomization": _randomization(policy, randomization, gnss_noise_m),
@@ -248,6 +254,7 @@ def main(argv=None) -> int:
     p.add_argument("--policy", default="models/default.onnx")
     p.add_argument("--maps", default="data/maps/test")
     p.add_argument("--missions", type=int, default=20)
+    p.add_argument("--first", type=int, default=0, metavar="K", help="fly missions K .. K + missions - 1 (default 0), e.g. 60 after a 60-mission soak")
     p.add_argument("--clock", choices=("sim", "real"), default="sim")
     p.add_argument("--randomization", choices=("deployment", "policy"), default="deployment", help="the simulator side: the deployment world (default) or the policy's training world")
     p.add_argument("--fw-param", action="append", default=[], metavar="NAME=VALUE", help="a firmware parameter for every mission (e.g. SLEW=0); repeatable")
@@ -262,6 +269,8 @@ def main(argv=None) -> int:
     p.add_argument("--reuse-loop", metavar="JSON", help="take the loop outcomes from this earlier result (same policy, missions, firmware parameters); run only the simulator")
     p.add_argument("--json")
     a = p.parse_args(argv)
+    if a.missions < 1 or a.first < 0:
+        p.error(f"--missions {a.missions} --first {a.first}: need at least one mission and a first mission number >= 0")
     fw_params = {}
     for item in a.fw_param:
         name, sep, value = item.partition("=")
@@ -286,8 +295,10 @@ def main(argv=None) -> int:
             "firmware_params": reuse.get("firmware_params", {}),
             "gnss_noise_m": (reuse.get("randomization") or {}).get("gnss_noise_m", 0.0),
         }
-        if same != theirs or reuse.get("missions", 0) < a.missions:
-            p.error(f"--reuse-loop {a.reuse_loop}: made with {theirs} and {reuse.get('missions')} missions; this run is {same} with {a.missions}")
+        have = {r["mission"] for r in reuse.get("rows", [])}
+        if same != theirs or not set(range(a.first, a.first + a.missions)) <= have:
+            p.error(f"--reuse-loop {a.reuse_loop}: made with {theirs} and missions {min(have, default=0)}-{max(have, default=-1)}; "
+                    f"this run is {same} with missions {a.first}-{a.first + a.missions - 1}")
     res = soak(
         Path(a.policy),
         MapSet.from_dir(a.maps),
@@ -299,6 +310,7 @@ def main(argv=None) -> int:
         sim_supervisor=a.sim_supervisor,
         reuse_loop=reuse,
         gnss_noise_m=a.gnss_noise,
+        first=a.first,
     )
     print(json.dumps({k: v for k, v in res.items() if k != "rows"}, indent=2))
     if a.json:

@@ -61,3 +61,28 @@ def test_truth_compare_measures_how_far_behind_the_companion_placed_the_boat(tmp
     assert out["position_behind_s"]["p50"] == pytest.approx(0.1, abs=1e-6)
     assert out["reading_behind_sample_s"]["p50"] == pytest.approx(0.2, abs=1e-6)
     assert out["speed_error_mps"]["p95"] == pytest.approx(0.02, abs=1e-6)
+
+
+def test_a_soak_from_a_later_first_mission_flies_the_same_missions_under_the_same_numbers(tmp_path):
+    """`soak.py --first 2` numbers its missions 2, 3, 4: each flies the lake and
+    the episode mission k always has (a soak from 0 gives mission 2 the same
+    simulator outcome), and the loop outcomes it reuses are taken by mission
+    number, not by position."""
+    from pathlib import Path
+
+    from soak import soak
+    from training.maps import generate_lake, map_seeds
+    from training.mapset import MapSet
+
+    for seed in map_seeds("test", 4):
+        generate_lake(seed).save(tmp_path / f"lake_{seed}.npz")
+    lakes = MapSet.from_dir(tmp_path)
+    policy = Path(__file__).resolve().parents[1] / "models" / "default.onnx"
+    # hand-made loop outcomes: mission k succeeded in the loop where k is odd
+    loop = {"rows": [{"mission": k, "lake": lakes.names[k % lakes.n_maps], "hil_success": k % 2 == 1, "hil_outcome": "x", "hil_reason": "y"} for k in range(6)]}
+    later = soak(policy, lakes, 3, log=lambda line: None, reuse_loop=loop, first=2)
+    assert later["first_mission"] == 2 and [r["mission"] for r in later["rows"]] == [2, 3, 4]
+    assert [r["lake"] for r in later["rows"]] == [lakes.names[2], lakes.names[3], lakes.names[0]]
+    assert [r["hil_success"] for r in later["rows"]] == [False, True, False]
+    early = soak(policy, lakes, 3, log=lambda line: None, reuse_loop=loop)
+    assert early["rows"][2]["sim_success"] == later["rows"][0]["sim_success"]
