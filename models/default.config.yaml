@@ -1,57 +1,28 @@
-name: deployment-asym-gnss1-dbpen
-seed: 0
-algo: sac
-total_timesteps: 2000000
-n_envs: 16
-world:
-  variant: gp
-  randomization:
-    current_max_mps: 0.1
-    latency_mean_s: 0.05
-    latency_jitter_s: 0.03
-    sbes_noise_m:
-    - 0.01
-    - 0.08
-    sbes_dropout: 0.05
-    sbes_age_max_s: 0.1
-    thruster_asymmetry: 0.1
-    compass: true
-    compass_noise_deg: 2.0
-    compass_bias_deg: 5.0
-    compass_age_max_s: 0.1
-    gnss_noise_m: 0.01
-  maps_dir: data/maps/train
-  mixer:
-    slew_per_s: 4.0
-  reward:
-    depth_break_failure: -250.0
-sac:
-  learning_rate: 0.0003
-  buffer_size: 1000000
-  batch_size: 256
-  gamma: 0.99
-  tau: 0.005
-  train_freq: 1
-  gradient_steps: 4
-  learning_starts: 10000
-  ent_coef: auto
-  net_arch:
-  - 128
-  - 128
-saclag:
-  cost_limit: 10.0
-  lagrangian_lr: 0.01
-  lagrangian_init: 0.0
-  cost_window: 100
-eval_maps_dir: data/maps/val
-eval_every_steps: 50000
-eval_episodes: 200
-checkpoint_every_steps: 250000
-test_maps_dir: data/maps/test
-test_episodes: 1000
-runs_dir: runs/train
-torch_threads: 1
-init_model: null
-critic_features: true
-warmup: random
-best_by: success
+# models/default.onnx: the mean action of five trained networks, one ONNX file
+# (training/training/ensemble.py; docs/training.md, "An ensemble of the trained networks").
+# The observation is gp_plane's (its frame holds gp's); every member reads its own columns.
+# default.world_config.yaml is the world config the file carries (the first member's).
+command: >-
+  python -m training ensemble models/gp_plane_deployment.onnx models/gp_deployment_dbpen.onnx
+  models/gp_plane_seed2.onnx models/gp_plane_seed1.onnx models/gp_seed0.onnx --out models/default.onnx
+members:
+  - file: gp_plane_deployment.onnx
+    variant: gp_plane
+    trained: the deployment world (effects, slew, 1 cm GNSS error, -250 on a depth break), 2 M steps, seed 0
+    config: gp_plane_deployment.config.yaml
+  - file: gp_deployment_dbpen.onnx
+    variant: gp
+    trained: the same world and reward, 2 M steps, seed 0 (default.onnx 2026-12-15 .. 2026-12-17)
+    config: gp_deployment_dbpen.config.yaml
+  - file: gp_plane_seed2.onnx
+    variant: gp_plane
+    trained: the training world (no deployment effects), 2 M steps, seed 2
+    config: gp_plane_seed2.config.yaml
+  - file: gp_plane_seed1.onnx
+    variant: gp_plane
+    trained: the training world, 2 M steps, seed 1
+    config: gp_plane_seed1.config.yaml
+  - file: gp_seed0.onnx
+    variant: gp
+    trained: the training world, 2x256 networks, 2 M steps, seed 0
+    config: gp_seed0.config.yaml

@@ -1,4 +1,4 @@
-variant: gp
+variant: gp_plane
 maps_dir: data/maps/train
 max_maps: null
 dt_s: 0.2
@@ -40,6 +40,12 @@ belief:
   extrapolation_confidence: 0.5
   min_extrapolation_move_m: 0.05
   extrapolation_baseline_m: 0.0
+plane:
+  readings: 16
+  lengthscale_m: 3.0
+  decay: 0.85
+  ridge: 0.01
+  max_slope: 5.0
 randomization:
   current_max_mps: 0.1
   latency_mean_s: 0.05

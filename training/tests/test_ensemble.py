@@ -74,3 +74,25 @@ def test_the_ensemble_refuses_members_that_see_another_world(tmp_path, lake_dir)
     # the same variant twice (two seeds) is the plain case; the world's randomization may differ
     assert main(["ensemble", str(gp), str(_policy(tmp_path, lake_dir, "gp2", 7, variant="gp", **DEPLOYMENT)), "--out", str(tmp_path / "two.onnx")]) == 0
     assert OnnxPolicy(tmp_path / "two.onnx").obs_size == 60
+
+
+def test_the_shipped_policy_is_the_ensemble_of_the_committed_networks_it_names():
+    """models/default.onnx is built by `python -m training ensemble` from
+    networks committed beside it: each named member exists, and the file's
+    action is their mean, each reading its own columns of the observation."""
+    from pathlib import Path
+
+    from training.ensemble import _config, member_columns
+
+    models = Path(__file__).resolve().parents[2] / "models"
+    shipped = OnnxPolicy(models / "default.onnx")
+    members = json.loads(shipped.metadata["asv.ensemble"])
+    assert len(members) >= 2
+    obs = np.random.default_rng(0).normal(0, 1, (200, shipped.obs_size)).astype(np.float32)
+    base = _config(shipped.metadata, models / "default.onnx")
+    actions = []
+    for m in members:
+        pol = OnnxPolicy(models / m["file"])
+        cols = member_columns(base, _config(pol.metadata, pol.path))
+        actions.append(pol(obs[:, cols]))
+    assert np.abs(shipped(obs) - np.mean(actions, axis=0)).max() < 1e-6
