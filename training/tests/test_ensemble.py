@@ -82,17 +82,17 @@ def test_the_shipped_policy_is_the_ensemble_of_the_committed_networks_it_names()
     action is their mean, each reading its own columns of the observation."""
     from pathlib import Path
 
-    from training.ensemble import _config, member_columns
+    from training.ensemble import member_columns, world_config_of
 
     models = Path(__file__).resolve().parents[2] / "models"
     shipped = OnnxPolicy(models / "default.onnx")
     members = json.loads(shipped.metadata["asv.ensemble"])
     assert len(members) >= 2
     obs = np.random.default_rng(0).normal(0, 1, (200, shipped.obs_size)).astype(np.float32)
-    base = _config(shipped.metadata, models / "default.onnx")
+    base = world_config_of(shipped.metadata, models / "default.onnx")
     actions = []
     for m in members:
         pol = OnnxPolicy(models / m["file"])
-        cols = member_columns(base, _config(pol.metadata, pol.path))
+        cols = member_columns(base, world_config_of(pol.metadata, pol.path))
         actions.append(pol(obs[:, cols]))
     assert np.abs(shipped(obs) - np.mean(actions, axis=0)).max() < 1e-6

@@ -28,7 +28,8 @@ AGREE = ("dt_s", "probe_distance_m", "belief")
 it reads (and the task's depth limit, which scales the depth features)."""
 
 
-def _config(meta: dict, path: Path) -> dict:
+def world_config_of(meta: dict, path: Path) -> dict:
+    """The full world config (every default filled in) an exported policy's metadata carries."""
     from .config import WorldConfig
 
     if "asv.world_config" not in meta:
@@ -80,7 +81,7 @@ def ensemble_onnx(members: list[str | Path], out_path: str | Path) -> Path:
             raise FileNotFoundError(f"{p}: no such policy")
     models = [onnx.load(str(p)) for p in paths]
     metas = [{e.key: e.value for e in m.metadata_props} for m in models]
-    configs = [_config(meta, p) for meta, p in zip(metas, paths)]
+    configs = [world_config_of(meta, p) for meta, p in zip(metas, paths)]
     sizes = [int(meta.get("asv.obs_size", -1)) for meta in metas]
     b = int(np.argmax(sizes))
     nodes, inits, outs = [], [], []
