@@ -213,41 +213,37 @@ class GPBelief:
                 & (xy[:, 1] < h * cs)
             )
 
-    def _patch(self, xy: np.ndarray):
-        """Flat indices (N, P), in-grid mask (N, P) and kernel values (N, P)
-        from each continuous position to the cell centres of its box."""
-        h, w = self.shape
-        cs = self.cfg.cell_size_m
-        xy_safe = np.where(np.isfinite(xy), xy, 0.0)
-        ci = np.floor(xy_safe[:, 1] / cs).astype(np.int64)
-        cj = np.floor(xy_safe[:, 0] / cs).astype(np.int64)
-        rows = ci[:, None] + self._offsets[None, :]  # (N, 2R+1)
-        cols = cj[:, None] + self._offsets[None, :]
-        # Separable kernel: exp(-(dx^2 + dy^2)/2l^2) = kx * ky.
-        inv = 1.0 / (2.0 * self.cfg.lengthscale_m**2)
-        ky = np.exp(-(((rows + 0.5) * cs - xy_safe[:, 1:2]) ** 2) * inv)
-        kx = np.exp(-(((cols + 0.5) * cs - xy_safe[:, 0:1]) ** 2) * inv)
-        k = (ky[:, :, None] * kx[:, None, :]).reshape(self.n, -1)
-        inside = ((rows >= 0) & (rows < h))[:, :, None] & ((cols >= 0) & (cols < w))[:, None, :]
-        inside = inside.reshape(self.n, -1)
-        flat = (np.clip(rows, 0, h - 1)[:, :, None] * w + np.clip(cols, 0, w - 1)[:, None, :]).reshape(self.n, -1)
-        return flat, inside, k
-
     def _gp_update(self, xy: np.ndarray, z: np.ndarray, valid: np.ndarray) -> None:
-        """Paper Eq. (GP) at every cell with k > delta around each reading."""
-        flat, inside, k = self._patch(xy)
-        touch = inside & (k > self.cfg.delta) & valid[:, None]
-        boats, cols = np.nonzero(touch)
-        idx = flat[boats, cols]
-        kv = k[boats, cols]
-        mean = self.mean.reshape(self.n, -1)
-        var = self.var.reshape(self.n, -1)
-        v = var[boats, idx].astype(np.float64)
-        m = mean[boats, idx].astype(np.float64)
-        s2w = self.cfg.sigma_sbes_m**2 / (kv * kv)
-        denom = v + s2w
-        var[boats, idx] = v * s2w / denom
-        mean[boats, idx] = (s2w * m + v * z[boats]) / denom
+        """Paper Eq. (GP) at every cell with k > delta around each reading.
+
+        One boat at a time over the box of cells around its reading (slices,
+        not fancy indexing: the companion runs N = 1, where numpy's per-call
+        overhead is what costs)."""
+        h, w = self.shape
+        cfg = self.cfg
+        cs = cfg.cell_size_m
+        r = cfg.patch_radius_cells
+        inv = 1.0 / (2.0 * cfg.lengthscale_m**2)
+        s2 = cfg.sigma_sbes_m**2
+        for b in np.flatnonzero(valid):
+            px, py = float(xy[b, 0]), float(xy[b, 1])
+            ci, cj = math.floor(py / cs), math.floor(px / cs)
+            i0, i1 = max(0, ci - r), min(h, ci + r + 1)
+            j0, j1 = max(0, cj - r), min(w, cj + r + 1)
+            # Separable kernel: exp(-(dx^2 + dy^2)/2l^2) = kx * ky.
+            ky = np.exp(-(((np.arange(i0, i1) + 0.5) * cs - py) ** 2) * inv)
+            kx = np.exp(-(((np.arange(j0, j1) + 0.5) * cs - px) ** 2) * inv)
+            k = ky[:, None] * kx[None, :]
+            touch = k > cfg.delta
+            var = self.var[b, i0:i1, j0:j1]  # views into the state
+            mean = self.mean[b, i0:i1, j0:j1]
+            kv = k[touch]
+            v = var[touch].astype(np.float64)
+            m = mean[touch].astype(np.float64)
+            s2w = s2 / (kv * kv)
+            denom = v + s2w
+            var[touch] = v * s2w / denom
+            mean[touch] = (s2w * m + v * z[b]) / denom
 
     def _cell_of(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         cs = self.cfg.cell_size_m
@@ -322,9 +318,14 @@ class GPBelief:
         """Bilinear interpolation of ``mean``, ``var`` or ``confidence`` between
         cell centres at points ``xy`` of shape (N, K, 2); points off the grid
         read the prior (mean: prior mean, var: prior var, confidence: 0)."""
-        arr = {"mean": self.mean, "var": self.var, "confidence": self.confidence}[field]
-        outside_value = {"mean": self.cfg.prior_mean_m, "var": self.cfg.prior_var, "confidence": 0.0}[field]
-        return bilinear(arr, xy, self.cfg.cell_size_m, outside_value)
+        return self.sample_fields(xy, (field,))[0]
+
+    def sample_fields(self, xy: np.ndarray, fields: tuple[str, ...]) -> list[np.ndarray]:
+        """``sample`` of several fields at the same points (the interpolation
+        weights computed once)."""
+        arrs = {"mean": self.mean, "var": self.var, "confidence": self.confidence}
+        outside = {"mean": self.cfg.prior_mean_m, "var": self.cfg.prior_var, "confidence": 0.0}
+        return bilinear_fields([arrs[f] for f in fields], xy, self.cfg.cell_size_m, [outside[f] for f in fields])
 
 
 def bilinear(grids: np.ndarray, xy: np.ndarray, cell_size_m: float, outside_value: float) -> np.ndarray:
@@ -333,25 +334,35 @@ def bilinear(grids: np.ndarray, xy: np.ndarray, cell_size_m: float, outside_valu
     ``grids`` (N, H, W); ``xy`` (N, K, 2) metres. Points outside the grid
     return ``outside_value``; points within half a cell of the edge are
     clamped to the edge cells."""
-    n, h, w = grids.shape
+    return bilinear_fields([grids], xy, cell_size_m, [outside_value])[0]
+
+
+def bilinear_fields(grids: list[np.ndarray], xy: np.ndarray, cell_size_m: float, outside_values: list[float]) -> list[np.ndarray]:
+    """``bilinear`` of several (N, H, W) grids at the same points."""
+    n, h, w = grids[0].shape
     xy = np.asarray(xy, dtype=np.float64)
     x = xy[..., 0] / cell_size_m - 0.5
     y = xy[..., 1] / cell_size_m - 0.5
     with np.errstate(invalid="ignore"):
         outside = ~((x >= -0.5) & (x < w - 0.5) & (y >= -0.5) & (y < h - 0.5))
-    x = np.clip(np.nan_to_num(x), 0.0, w - 1.0)
-    y = np.clip(np.nan_to_num(y), 0.0, h - 1.0)
-    j0 = np.minimum(np.floor(x).astype(np.int64), w - 2) if w > 1 else np.zeros_like(x, dtype=np.int64)
-    i0 = np.minimum(np.floor(y).astype(np.int64), h - 2) if h > 1 else np.zeros_like(y, dtype=np.int64)
+    x = np.where(outside, 0.0, x)  # also every non-finite coordinate
+    y = np.where(outside, 0.0, y)
+    np.clip(x, 0.0, w - 1.0, out=x)
+    np.clip(y, 0.0, h - 1.0, out=y)
+    # x, y >= 0: truncation is the floor.
+    j0 = np.minimum(x.astype(np.int64), w - 2) if w > 1 else np.zeros(x.shape, dtype=np.int64)
+    i0 = np.minimum(y.astype(np.int64), h - 2) if h > 1 else np.zeros(y.shape, dtype=np.int64)
     fx = x - j0
     fy = y - i0
-    j1 = np.minimum(j0 + 1, w - 1)
-    i1 = np.minimum(i0 + 1, h - 1)
-    b = np.arange(n)[:, None]
-    v = (
-        grids[b, i0, j0] * (1 - fx) * (1 - fy)
-        + grids[b, i0, j1] * fx * (1 - fy)
-        + grids[b, i1, j0] * (1 - fx) * fy
-        + grids[b, i1, j1] * fx * fy
-    )
-    return np.where(outside, outside_value, v)
+    gx = 1 - fx
+    gy = 1 - fy
+    base = (np.arange(n)[:, None] * h + i0) * w + j0  # flat index of (b, i0, j0)
+    dj = 1 if w > 1 else 0  # to (i0, j1), j1 = min(j0 + 1, w - 1)
+    di = w if h > 1 else 0  # to (i1, j0)
+    out = []
+    for g, value in zip(grids, outside_values):
+        f = g.reshape(-1)
+        v = f[base] * gx * gy + f[base + dj] * fx * gy + f[base + di] * gx * fy + f[base + di + dj] * fx * fy
+        v[outside] = value
+        out.append(v)
+    return out

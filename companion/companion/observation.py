@@ -225,16 +225,15 @@ def belief_features(
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """Gradients ``(mu(x^m) - z) / |x^m - x|`` (N, 4) and the uncertainty channel
     (N, 4) or None, read from the belief at the four probe points."""
+    channel = {None: (), "proxy": ("confidence",), "variance": ("var",)}
+    if uncertainty not in channel:
+        raise ValueError(f"unknown uncertainty channel {uncertainty!r}")
     pts = probe_points(xy, heading_rad, probe_distance_m)
-    mu = belief.sample(pts, "mean")
+    mu, *unc = belief.sample_fields(pts, ("mean",) + channel[uncertainty])
     grads = (mu - np.asarray(depth_m, dtype=np.float64)[:, None]) / probe_distance_m
     if uncertainty is None:
         return grads, None
-    if uncertainty == "proxy":
-        return grads, belief.sample(pts, "confidence")
-    if uncertainty == "variance":
-        return grads, belief.sample(pts, "var") / belief.cfg.prior_var
-    raise ValueError(f"unknown uncertainty channel {uncertainty!r}")
+    return grads, (unc[0] if uncertainty == "proxy" else unc[0] / belief.cfg.prior_var)
 
 
 class FrameStack:
@@ -316,6 +315,7 @@ def build_frame(
         out.append(plane.slopes(xy, heading_rad) / cfg.gradient_scale)
     if spec.ring:
         pts = ring_points(xy, heading_rad, cfg.ring_radii_m, cfg.ring_directions)
-        out.append(belief.sample(pts, "mean") / cfg.depth_limit_m)
-        out.append(belief.sample(pts, "confidence"))
+        ring_mean, ring_conf = belief.sample_fields(pts, ("mean", "confidence"))
+        out.append(ring_mean / cfg.depth_limit_m)
+        out.append(ring_conf)
     return np.concatenate(out, axis=1).astype(np.float32)

@@ -53,6 +53,9 @@ class ReadingPlane:
         self.xy = np.zeros((n, k, 2))
         self.z = np.zeros((n, k))
         self.count = np.zeros(n, dtype=np.int64)  # readings held, up to k; slot 0 is the newest
+        self._slot = np.arange(k)[None, :]
+        self._age_weight = self.cfg.decay ** np.arange(k)[None, :]
+        self._ridge = np.diag([1e-9, self.cfg.ridge, self.cfg.ridge])[None]
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         """Forget the selected boats' readings (all if None)."""
@@ -78,15 +81,15 @@ class ReadingPlane:
         c = self.cfg
         xy = np.asarray(xy, dtype=np.float64).reshape(self.n, 2)
         d = self.xy - xy[:, None, :]
-        held = np.arange(c.readings)[None, :] < self.count[:, None]
-        w = np.exp(-(d**2).sum(axis=2) / (2 * c.lengthscale_m**2)) * c.decay ** np.arange(c.readings)[None, :]
+        held = self._slot < self.count[:, None]
+        w = np.exp(-(d**2).sum(axis=2) / (2 * c.lengthscale_m**2)) * self._age_weight
         w = np.where(held, w, 0.0)
         a = np.concatenate([np.ones((self.n, c.readings, 1)), d], axis=2)  # (N, K, 3)
         aw = a * w[:, :, None]
-        m = np.einsum("nki,nkj->nij", aw, a) + np.diag([1e-9, c.ridge, c.ridge])[None]
+        m = np.einsum("nki,nkj->nij", aw, a) + self._ridge
         rhs = np.einsum("nki,nk->ni", aw, self.z)
         coef = np.linalg.solve(m, rhs[:, :, None])[:, :, 0]
-        g = np.clip(coef[:, 1:], -c.max_slope, c.max_slope)
+        g = np.minimum(np.maximum(coef[:, 1:], -c.max_slope), c.max_slope)
         return np.where((self.count >= 3)[:, None] & np.isfinite(g), g, 0.0)
 
     def slopes(self, xy: np.ndarray, heading_rad: np.ndarray) -> np.ndarray:

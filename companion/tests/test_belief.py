@@ -220,3 +220,29 @@ def test_bad_config_is_refused_with_the_field_named():
         BeliefConfig(lengthscale_m=0.0)
     with pytest.raises(ValueError, match="extrapolation_confidence"):
         BeliefConfig(extrapolation_confidence=1.0)
+
+
+def test_sampling_is_bilinear_between_cell_centres_clamped_at_the_edge_and_the_prior_outside():
+    cfg = BeliefConfig(cell_size_m=0.5, prior_mean_m=1.7, prior_var=0.9)
+    b = GPBelief(cfg, (8, 12), n=2)
+    xx, yy = cell_centres((8, 12), 0.5)
+    b.mean[0] = 0.3 + 0.2 * xx - 0.1 * yy  # an affine field: bilinear interpolation is exact
+    b.mean[1] = 2.0
+    b.confidence[0] = 0.25
+    b.var[1] = 0.4
+    inner = np.array([[0.25, 0.25], [3.1, 2.2], [5.75, 3.75], [1.0, 3.3]])  # from the first to the last centre
+    edge = np.array([[0.1, 2.0], [5.9, 0.05]])  # within half a cell of the edge: the edge cells' value
+    off = np.array([[-0.1, 2.0], [6.0, 1.0], [3.0, 4.0], [np.nan, 1.0], [np.inf, 1.0]])
+    pts = np.stack([np.concatenate([inner, edge, off])] * 2)
+    mean, conf, var = b.sample_fields(pts, ("mean", "confidence", "var"))
+    np.testing.assert_allclose(mean[0, :4], 0.3 + 0.2 * inner[:, 0] - 0.1 * inner[:, 1], atol=1e-6)
+    clamped = np.clip(edge, 0.25, [5.75, 3.75])
+    np.testing.assert_allclose(mean[0, 4:6], 0.3 + 0.2 * clamped[:, 0] - 0.1 * clamped[:, 1], atol=1e-6)
+    np.testing.assert_array_equal(mean[:, 6:], 1.7)
+    np.testing.assert_allclose(mean[1, :6], 2.0, atol=1e-6)
+    np.testing.assert_allclose(conf[0, :6], 0.25, atol=1e-7)
+    np.testing.assert_array_equal(conf[:, 6:], 0.0)
+    np.testing.assert_allclose(var[1, :6], 0.4, atol=1e-7)
+    np.testing.assert_array_equal(var[:, 6:], 0.9)
+    for field, got in (("mean", mean), ("confidence", conf), ("var", var)):
+        np.testing.assert_array_equal(b.sample(pts, field), got)

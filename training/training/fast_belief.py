@@ -193,3 +193,6 @@ class FastGPBelief(GPBelief):
         out = np.empty(xy.shape[:2], dtype=np.float64)
         _bilinear(arr, xy, float(self.cfg.cell_size_m), float(outside_value), out)
         return out
+
+    def sample_fields(self, xy: np.ndarray, fields: tuple[str, ...]) -> list[np.ndarray]:
+        return [self.sample(xy, f) for f in fields]
