@@ -3,7 +3,7 @@ import pytest
 
 from companion.policy import OnnxPolicy, PolicyError
 from training.evaluate import evaluate
-from training.export import export_onnx, max_abs_difference
+from training.export import export_onnx, lean_graph, max_abs_difference
 from training.rollout import metrics, run_episodes
 from training.world import DEPTH_BREAK, SUCCESS, TIMEOUT, BoatWorld
 
@@ -102,6 +102,9 @@ def tiny_model(tmp_path_factory, lake_dir):
 def test_onnx_export_matches_the_sb3_actor_and_carries_its_settings(tiny_model, tmp_path, lake_dir):
     out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "maps_dir": str(lake_dir)})
     assert max_abs_difference(tiny_model, out, n=1000) <= 1e-5
+    import onnx
+
+    assert "Expand" not in [n.op_type for n in onnx.load(str(out)).graph.node]  # lean_graph took the noise branch out
     pol = OnnxPolicy(out)
     assert pol.variant == "gp" and pol.obs_size == 60 and pol.world_config["variant"] == "gp"
     a = pol(np.zeros((5, 60), dtype=np.float32))
@@ -110,6 +113,39 @@ def test_onnx_export_matches_the_sb3_actor_and_carries_its_settings(tiny_model, 
         pol(np.zeros((1, 59)))
     with pytest.raises(PolicyError, match="not found"):
         OnnxPolicy(tmp_path / "missing.onnx")
+
+
+def test_lean_graph_drops_the_traced_noise_branch_and_keeps_every_action():
+    import onnx
+    import onnxruntime as ort
+    from onnx import TensorProto, helper
+
+    from training.export import __file__ as export_file
+    from pathlib import Path
+
+    member = Path(export_file).resolve().parents[2] / "models" / "gp_seed0.onnx"  # exported before lean_graph
+    full = onnx.load(str(member))
+    lean = lean_graph(full)
+    assert [n.op_type for n in lean.graph.node] == ["Cast", "Flatten", "Gemm", "Relu", "Gemm", "Relu", "Gemm", "Tanh"]
+    assert not any("log_std" in t.name for t in lean.graph.initializer)
+    assert [(p.key, p.value) for p in lean.metadata_props] == [(p.key, p.value) for p in full.metadata_props]
+    x = {"obs": np.random.default_rng(3).normal(0, 3, (500, 60)).astype(np.float32)}
+    a, b = (ort.InferenceSession(m.SerializeToString(), providers=["CPUExecutionProvider"]).run(None, x)[0] for m in (full, lean))
+    np.testing.assert_array_equal(a, b)
+    assert len(lean_graph(lean).graph.node) == 8  # nothing more to drop
+
+    # An Expand that does broadcast is not an identity: the graph is returned as it was.
+    nodes = [
+        helper.make_node("ReduceSum", ["obs"], ["s"], keepdims=1, noop_with_empty_axes=0),
+        helper.make_node("Shape", ["obs"], ["shape"]),
+        helper.make_node("Expand", ["s", "shape"], ["e"]),
+        helper.make_node("Tanh", ["e"], ["action"]),
+        helper.make_node("Shape", ["s"], ["unused"]),
+    ]
+    g = helper.make_graph(nodes, "g", [helper.make_tensor_value_info("obs", TensorProto.FLOAT, ["batch", 2])], [helper.make_tensor_value_info("action", TensorProto.FLOAT, ["batch", 2])])
+    m = helper.make_model(g, opset_imports=[helper.make_opsetid("", 17)])
+    m.ir_version = 8
+    assert lean_graph(m) is m
 
 
 def test_evaluate_an_onnx_policy_and_the_baselines(tiny_model, tmp_path, lake_dir):

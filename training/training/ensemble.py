@@ -79,7 +79,9 @@ def ensemble_onnx(members: list[str | Path], out_path: str | Path) -> Path:
     for p in paths:
         if not p.is_file():
             raise FileNotFoundError(f"{p}: no such policy")
-    models = [onnx.load(str(p)) for p in paths]
+    from .export import lean_graph
+
+    models = [lean_graph(onnx.load(str(p))) for p in paths]
     metas = [{e.key: e.value for e in m.metadata_props} for m in models]
     configs = [world_config_of(meta, p) for meta, p in zip(metas, paths)]
     sizes = [int(meta.get("asv.obs_size", -1)) for meta in metas]

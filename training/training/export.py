@@ -6,7 +6,10 @@ there is no separate normalization to carry; the output is the squashed,
 deterministic action in [-1, 1]^2 (SAC's squashed mean; PPO's Gaussian mean
 clipped to the bounds, as SB3's ``predict`` does). torch 2.15's default (dynamo) exporter
 fails on SB3's actor, so the TorchScript exporter is used
-(``dynamo=False``, opset 17).
+(``dynamo=False``, opset 17). Its trace of SAC's deterministic action keeps
+the log-std head and the zero noise only to give ``Expand`` a shape;
+``lean_graph`` drops them (14 of 22 nodes, a third of onnxruntime's time
+for one observation) where the result is unchanged.
 """
 
 from __future__ import annotations
@@ -102,7 +105,7 @@ def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict
         opset_version=17,
         dynamo=False,
     )
-    m = onnx.load(str(out_path))
+    m = lean_graph(onnx.load(str(out_path)))
     meta = {
         "asv.variant": str(world_config.get("variant", "unknown")),
         "asv.obs_size": str(obs_size),
@@ -114,6 +117,51 @@ def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict
         entry.key, entry.value = k, v
     onnx.save(m, str(out_path))
     return out_path
+
+
+def lean_graph(model, check_batches: tuple[int, ...] = (1, 7, 64)):
+    """``model`` without what cannot change its output: a ``Tanh`` of
+    ``Expand(x, shape)`` reads ``x`` itself (SB3's squashed mode expands the
+    mean to the shape of ``mean + 0 * std``, its own), then every node and
+    initializer the outputs do not need is removed. The result is run against
+    the original on random observations of each size in ``check_batches``;
+    unless every action is bit-identical the original is returned unchanged."""
+    import copy
+
+    import onnxruntime as ort
+
+    lean = copy.deepcopy(model)
+    g = lean.graph
+    producer = {o: n for n in g.node for o in n.output}
+    for n in g.node:
+        src = producer.get(n.input[0]) if n.op_type == "Tanh" else None
+        if src is not None and src.op_type == "Expand":
+            n.input[0] = src.input[0]
+    need = {o.name for o in g.output}
+    keep = []
+    for n in reversed(list(g.node)):
+        if any(o in need for o in n.output):
+            keep.append(n)
+            need.update(i for i in n.input if i)
+    keep.reverse()
+    if len(keep) == len(g.node):
+        return model
+    del g.node[:]
+    g.node.extend(keep)
+    inits = [t for t in g.initializer if t.name in need]
+    del g.initializer[:]
+    g.initializer.extend(inits)
+    opts = ort.SessionOptions()
+    opts.intra_op_num_threads = 1
+    sessions = [ort.InferenceSession(m.SerializeToString(), opts, providers=["CPUExecutionProvider"]) for m in (model, lean)]
+    inp = sessions[0].get_inputs()[0]
+    rng = np.random.default_rng(0)
+    for batch in check_batches:
+        x = {inp.name: rng.normal(0.0, 2.0, (batch, int(inp.shape[1]))).astype(np.float32)}
+        a, b = (s.run(None, x)[0] for s in sessions)
+        if a.shape != b.shape or not np.array_equal(a, b):
+            return model
+    return lean
 
 
 def max_abs_difference(model_path: str | Path, onnx_path: str | Path, n: int = 1000, seed: int = 0) -> float:
