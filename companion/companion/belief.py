@@ -157,8 +157,6 @@ class GPBelief:
         self.hist_len = np.zeros(n, dtype=np.int64)
         self.proxy_den = proxy_denominator(cfg, self.shape).astype(np.float32)
         self._cell_kernel = cell_offsets_kernel(cfg).astype(np.float32)
-        r = cfg.patch_radius_cells
-        self._offsets = np.arange(-r, r + 1)
         self.reset()
 
     # ------------------------------------------------------------------ state
