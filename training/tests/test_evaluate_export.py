@@ -120,10 +120,9 @@ def test_lean_graph_drops_the_traced_noise_branch_and_keeps_every_action():
     import onnxruntime as ort
     from onnx import TensorProto, helper
 
-    from training.export import __file__ as export_file
     from pathlib import Path
 
-    member = Path(export_file).resolve().parents[2] / "models" / "gp_seed0.onnx"  # exported before lean_graph
+    member = Path(__file__).resolve().parents[2] / "models" / "gp_seed0.onnx"  # exported before lean_graph
     full = onnx.load(str(member))
     lean = lean_graph(full)
     assert [n.op_type for n in lean.graph.node] == ["Cast", "Flatten", "Gemm", "Relu", "Gemm", "Relu", "Gemm", "Tanh"]
