@@ -166,7 +166,7 @@ def cmd_evaluate(a) -> int:
         overrides = _world_overrides(a)
         if a.max_steps is not None:
             overrides["max_steps"] = a.max_steps
-        res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides)
+        res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides, paired=a.paired)
     except (TypeError, ValueError) as e:
         print(f"evaluate: {e}", file=sys.stderr)
         return 2
@@ -185,6 +185,23 @@ def cmd_export(a) -> int:
     diff = max_abs_difference(a.model, out)
     print(f"wrote {out}; max |onnx - sb3| over 1000 observations: {diff:.2e}")
     return 0 if diff <= 1e-5 else 1
+
+
+def cmd_compare(a) -> int:
+    from .compare import compare, markdown, write_json
+
+    try:
+        rows = compare(a.evaluations)
+    except (FileNotFoundError, ValueError) as e:
+        print(f"compare: {e}", file=sys.stderr)
+        return 2
+    text = markdown(rows)
+    print(text, end="")
+    if a.json:
+        write_json(rows, a.json)
+    if a.md:
+        Path(a.md).write_text(text)
+    return 0
 
 
 def cmd_ensemble(a) -> int:
@@ -327,6 +344,11 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--seed", type=int, default=0, help="another seed, other episodes (none shared with seed 0's)")
     v.add_argument("--json", help="metrics here, and every episode in the .episodes.csv beside it")
     v.add_argument("--max-steps", type=int, help="episode time limit in steps (default: the policy's training world, 400 = 80 s)")
+    v.add_argument(
+        "--paired",
+        action="store_true",
+        help="episode j drawn from (seed, j) alone: every policy run with the same maps, seed, episodes and world meets the same episodes (compare them with `compare`)",
+    )
     _world_args(v)
     v.set_defaults(func=cmd_evaluate)
 
@@ -357,6 +379,12 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--model", required=True)
     x.add_argument("--out", required=True)
     x.set_defaults(func=cmd_export)
+
+    cp = sub.add_parser("compare", help="policies on the same episodes (evaluate --paired): paired differences, 95 % intervals, McNemar's test")
+    cp.add_argument("evaluations", nargs="+", help="evaluate --json outputs (or their .episodes.csv); the first is the reference")
+    cp.add_argument("--json", help="the comparison here")
+    cp.add_argument("--md", help="the Markdown table here")
+    cp.set_defaults(func=cmd_compare)
 
     en = sub.add_parser("ensemble", help="several ONNX policies -> one whose action is their mean (observations must nest, e.g. gp in gp_plane)")
     en.add_argument("policies", nargs="+", help="exported ONNX policies")

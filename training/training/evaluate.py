@@ -71,14 +71,20 @@ def merge_config(base: dict, overrides: dict) -> dict:
     return out
 
 
-def evaluate(policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, config_overrides: dict | None = None, progress: bool = True) -> tuple[dict, dict]:
+def evaluate(
+    policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, config_overrides: dict | None = None, progress: bool = True, paired: bool = False
+) -> tuple[dict, dict]:
+    """``paired``: episode j comes from ``(seed, j)`` alone (``rollout.episode_seed``),
+    so policies evaluated with the same maps, seed, episodes and world meet the
+    same episodes, row for row (``python -m training compare``); the default
+    keeps the boats' own episode sequences, as every committed result used."""
     fn, cfg = _policy_and_config(policy, config_overrides)
     cfg.update({"maps_dir": str(maps_dir), "max_maps": None})
     cfg = merge_config(cfg, config_overrides or {})
     maps = MapSet.from_dir(maps_dir, progress=progress)
     n = min(100, episodes)
     world = BoatWorld(n, cfg, seed=spaced_seed(seed, n), maps=maps)
-    ep = run_episodes(world, fn, episodes, progress=progress)
+    ep = run_episodes(world, fn, episodes, progress=progress, paired_seed=seed if paired else None)
     res = metrics(ep)
     dist = np.hypot(*(ep["target_xy"] - ep["start_xy"]).T)
     res.update(
@@ -88,6 +94,7 @@ def evaluate(policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, co
             "maps_dir": str(maps_dir),
             "maps": maps.n_maps,
             "seed": seed,
+            "paired": bool(paired),
             "mean_start_target_distance_m": float(dist.mean()),
             "straight_line_unsafe_fraction": float(straight_line_unsafe(maps, ep["map_index"], ep["start_xy"], ep["target_xy"]).mean()),
             "randomization": _plain(world.cfg.randomization),
@@ -100,7 +107,7 @@ def evaluate(policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, co
 def write_episodes_csv(path: Path, ep: dict, maps: list[str] | None = None) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["map_index", "start_x", "start_y", "target_x", "target_y", "outcome", "length", "start_geodesic_m", "end_geodesic_m", "receding_steps"])
+        w.writerow(["map_index", "start_x", "start_y", "target_x", "target_y", "outcome", "length", "start_geodesic_m", "end_geodesic_m", "receding_steps", "episode"])
         for i in range(len(ep["outcome"])):
             w.writerow(
                 [
@@ -112,6 +119,7 @@ def write_episodes_csv(path: Path, ep: dict, maps: list[str] | None = None) -> N
                     round(float(ep["start_geodesic_m"][i]), 3),
                     round(float(ep["end_geodesic_m"][i]), 3),
                     int(ep["receding_steps"][i]),
+                    int(ep["episode"][i]),
                 ]
             )
 

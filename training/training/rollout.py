@@ -19,31 +19,56 @@ import numpy as np
 from .world import DEPTH_BREAK, SUCCESS, TIMEOUT, BoatWorld
 
 
-def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False) -> dict:
+def episode_seed(paired_seed: int, episode: int) -> list[int]:
+    """The generator seed of episode ``episode`` of a paired evaluation: its map,
+    target, start, heading, randomization and per-step noise come from this
+    alone, whichever boat runs it and whatever ran before."""
+    return [PAIRED_TAG, int(paired_seed), int(episode)]
+
+
+PAIRED_TAG = 0x9A1BED  # keeps paired episodes apart from the boats' own seed sequences
+
+
+def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False, paired_seed: int | None = None) -> dict:
     """Run ``episodes`` episodes spread over the world's boats with ``policy(world)``.
 
     Every started episode is finished and recorded (no bias toward short
     ones). Returns per-episode arrays: outcome, length, map_index, start_xy,
     target_xy, the per-episode sums of |du|/dt and |dr|/dt, the geodesic
-    distance to the target (m) at the start and the end, and the number of
-    steps that took the boat farther from the target (geodesic distance up)."""
+    distance to the target (m) at the start and the end, the number of
+    steps that took the boat farther from the target (geodesic distance up)
+    and ``episode``, the episode's number in the order they were started.
+
+    ``paired_seed``: episode j is drawn from ``episode_seed(paired_seed, j)``
+    instead of the boat's own generator, and the arrays are in episode order,
+    so every policy evaluated with the same seed, maps and world meets the
+    same episodes (same map, start, target, noise), row for row, however
+    many boats run them. Without it (the default) boat i draws its episodes
+    in turn from its generator, and which episodes a policy meets depends on
+    how soon its boats finish theirs."""
     from tqdm import tqdm
 
     n = world.n
+    paired = paired_seed is not None
+    if paired:
+        for i in range(n):  # boat i starts episode i; boats beyond the count run unrecorded ones
+            world.seed_boat(i, episode_seed(paired_seed, i))
     world.reset()
+    number = np.arange(n)  # the episode each boat is running
     dt = world.cfg.dt_s
-    rec = {k: [] for k in ("outcome", "length", "map_index", "start_xy", "target_xy", "sum_du", "sum_dr", "start_geodesic_m", "end_geodesic_m", "receding_steps")}
+    rec = {k: [] for k in ("outcome", "length", "map_index", "start_xy", "target_xy", "sum_du", "sum_dr", "start_geodesic_m", "end_geodesic_m", "receding_steps", "episode")}
     cur = {"map_index": world.map_index.copy(), "start_xy": world.start_xy.copy(), "target_xy": world.target_xy.copy(), "start_geodesic_m": world.geodesic.copy()}
     sum_du = np.zeros(n)
     sum_dr = np.zeros(n)
     receding = np.zeros(n, dtype=np.int64)
     started = min(n, episodes)
     active = np.arange(n) < episodes
+    spare = max(n, episodes)
     bar = tqdm(total=episodes, desc="episodes", disable=not progress, unit="ep")
     finished = 0
     while finished < episodes:
         u0, r0, g0 = world.state.u.copy(), world.state.r.copy(), world.geodesic.copy()
-        r = world.step(policy(world), auto_reset=True)
+        r = world.step(policy(world), auto_reset=not paired)
         done = r.terminated | r.truncated
         receding += world.last_geodesic > g0 + 1e-9
         # The state of a boat that just reset is its new episode's: take the
@@ -59,21 +84,34 @@ def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False
             rec["sum_dr"].append(sum_dr[i])
             rec["end_geodesic_m"].append(world.last_geodesic[i])
             rec["receding_steps"].append(int(receding[i]))
+            rec["episode"].append(int(number[i]))
             for key in cur:
                 rec[key].append(cur[key][i].copy())
             finished += 1
             bar.update(1)
             if started < episodes:
+                number[i] = started  # its next episode is recorded
                 started += 1
             else:
                 active[i] = False
+        for i in np.flatnonzero(done & ~active):
+            number[i] = spare  # an unrecorded episode, never one a recorded one shares
+            spare += 1
+        if paired and done.any():
+            for i in np.flatnonzero(done):
+                world.seed_boat(i, episode_seed(paired_seed, number[i]))
+            world.reset(done)
         sum_du[done] = 0.0
         sum_dr[done] = 0.0
         receding[done] = 0
         for key, arr in (("map_index", world.map_index), ("start_xy", world.start_xy), ("target_xy", world.target_xy), ("start_geodesic_m", world.geodesic)):
             cur[key][done] = arr[done]
     bar.close()
-    return {k: np.asarray(v) for k, v in rec.items()}
+    out = {k: np.asarray(v) for k, v in rec.items()}
+    if paired:
+        order = np.argsort(out["episode"], kind="stable")
+        out = {k: v[order] for k, v in out.items()}
+    return out
 
 
 def metrics(ep: dict) -> dict:
