@@ -32,6 +32,7 @@ sys.path.insert(0, str(HERE))
 from lockstep import Faults  # noqa: E402
 from mission import pick_episode, run  # noqa: E402
 
+from companion.escape import MISSION_DEFAULT  # noqa: E402
 from companion.policy import OnnxPolicy  # noqa: E402
 from training.config import WorldConfig  # noqa: E402
 from training.evaluate import merge_config  # noqa: E402
@@ -62,6 +63,7 @@ def simulate(
     randomization says."""
     cfg = dict(policy.world_config or {})
     cfg.update({"maps_dir": "unused", "max_maps": None})
+    cfg["escape"] = dataclasses.asdict(MISSION_DEFAULT)  # as the loop's companion flies (its missions name no escape)
     if randomization:
         cfg["randomization"] = randomization  # "deployment": what the boat sees, whatever the policy trained in
     if gnss_noise_m is not None:
@@ -225,6 +227,7 @@ def soak(
         "clock": clock,
         "randomization": _randomization(policy, randomization, gnss_noise_m),
         "firmware_params": dict(fw_params or {}),
+        "escape": dataclasses.asdict(MISSION_DEFAULT),  # both sides
         "sim_supervisor": sim_supervisor,
         "loop_reused_from": reuse_loop.get("_path") if reuse_loop is not None else None,
         "sim_slew_per_s": slew if slew is not None else ((policy.world_config or {}).get("mixer") or {}).get("slew_per_s", 0.0),

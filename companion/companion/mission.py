@@ -7,6 +7,7 @@ the first). Nothing past this module sees the raw YAML.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import re
@@ -17,6 +18,7 @@ from typing import Any
 import yaml
 
 from .belief import BeliefConfig
+from .escape import MISSION_DEFAULT, EscapeConfig
 from .geo import LocalFrame
 
 LINK_RE = re.compile(r"^(serial://(?P<dev>[^:]+)(:(?P<baud>\d+))?|(?P<net>udpin|udpout|tcp)://(?P<host>[^:]+):(?P<port>\d+))$")
@@ -83,6 +85,9 @@ class Mission:
     """"auto": the compass while it gives a usable heading, else the GNSS course
     estimate; "compass": the compass only (the mission stops without it);
     "gnss": the GNSS course estimate only (a boat without a compass)."""
+    escape: EscapeConfig = MISSION_DEFAULT
+    """A detour target when the boat has stopped moving (companion.escape);
+    ``escape: off`` in the file turns it off."""
 
 HEADING_SOURCES = ("auto", "compass", "gnss")
 
@@ -104,6 +109,7 @@ ALLOWED = {
     "signing_key",
     "gcs_forward",
     "heading_source",
+    "escape",
 }
 BELIEF_KEYS = {"cell_size_m", "lengthscale_m", "sigma_sbes_m", "prior_mean_m", "prior_var", "delta", "extrapolation_step_m", "extrapolation_confidence"}
 
@@ -305,6 +311,7 @@ def load_mission(path: str | Path) -> Mission:
     heading_source = raw.get("heading_source", "auto")
     if heading_source not in HEADING_SOURCES:
         problems.append(f"heading_source: expected one of {', '.join(HEADING_SOURCES)}, got {heading_source!r}")
+    escape = parse_escape(raw.get("escape", None), problems)
     log_dir = raw.get("log_dir", "runs/missions")
     if not isinstance(log_dir, str):
         problems.append(f"log_dir: expected a directory path, got {log_dir!r}")
@@ -336,7 +343,31 @@ def load_mission(path: str | Path) -> Mission:
         signing_key=signing_key,
         gcs_forward=gcs,
         heading_source=heading_source,
+        escape=escape,
     )
+
+
+def parse_escape(raw: Any, problems: list[str]) -> EscapeConfig:
+    """The mission's ``escape``: absent for the default (companion.escape.MISSION_DEFAULT),
+    ``off`` (or false) for none, or a mapping of EscapeConfig's fields over the default."""
+    if raw is None:
+        return MISSION_DEFAULT
+    if raw is False or (isinstance(raw, str) and raw.strip().lower() == "off"):
+        return EscapeConfig()
+    if not isinstance(raw, dict):
+        problems.append(f"escape: expected a mapping of {', '.join(f.name for f in dataclasses.fields(EscapeConfig))}, or off; got {raw!r}")
+        return MISSION_DEFAULT
+    names = {f.name for f in dataclasses.fields(EscapeConfig)}
+    for k in sorted(set(raw) - names):
+        problems.append(f"escape.{k}: unknown field (known: {', '.join(sorted(names))})")
+    vals = {k: _number(raw, k, "escape.", problems, lo=0) for k in names & set(raw)}
+    if any(v is None for v in vals.values()):
+        return MISSION_DEFAULT
+    try:
+        return dataclasses.replace(MISSION_DEFAULT, **vals)
+    except ValueError as e:
+        problems.append(str(e))
+        return MISSION_DEFAULT
 
 
 def trained_belief(policy: Path, overrides: dict[str, float]) -> BeliefConfig:

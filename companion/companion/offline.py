@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .belief import BeliefConfig, GPBelief
+from .escape import EscapeConfig
 from .pilot import Pilot
 from .policy import OnnxPolicy
 from .runlog import read_samples
@@ -39,7 +40,8 @@ def replay(run_dir: str | Path, policy: str | Path | None = None) -> dict:
     if st.get("prior_map"):
         with np.load(run_dir / st["prior_map"]) as f:
             prior = (np.asarray(f["depth"], dtype=np.float64), float(f["resolution_m"]))
-    pilot = Pilot(pol, BeliefConfig(**st["belief"]), tuple(st["area_m"]), st["depth_limit_m"], tuple(st["target_xy"]), prior)
+    escape = EscapeConfig(**st["escape"]) if st.get("escape") else None  # runs logged before 2026-12-17 had none
+    pilot = Pilot(pol, BeliefConfig(**st["belief"]), tuple(st["area_m"]), st["depth_limit_m"], tuple(st["target_xy"]), prior, escape)
     rows = read_samples(run_dir)
     if not rows:
         raise ValueError(f"{run_dir}: samples.csv holds no samples")

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .belief import BeliefConfig, GPBelief
+from .escape import EscapeConfig, StuckEscape
 from .plane import PlaneConfig, ReadingPlane
 from .observation import FrameStack, build_frame, observation_config_of
 from .policy import OnnxPolicy
@@ -79,6 +80,8 @@ class PilotStep:
     action: np.ndarray  # (2,) in [-1, 1]
     heading_rad: float
     heading_source: str  # "compass", "gnss" (course over ground) or "dead-reckoned"
+    escaping: bool = False  # the policy is shown a turned target (companion.escape)
+    escape_started: bool = False  # ... since this sample
 
 
 class Pilot:
@@ -90,7 +93,10 @@ class Pilot:
         depth_limit_m: float,
         target_xy: tuple[float, float],
         prior_depth: tuple[np.ndarray, float] | None = None,
+        escape: EscapeConfig | None = None,
     ):
+        """``escape``: a detour target when the boat has stopped moving
+        (companion.escape; None or stuck_s 0: never)."""
         wc = policy.world_config or {}
         self.policy = policy
         self.dt_s = float(wc.get("dt_s", 0.2))
@@ -103,6 +109,8 @@ class Pilot:
         self.plane = ReadingPlane(1, PlaneConfig(**(wc.get("plane") or {}))) if self.obs_cfg.spec.plane else None  # the trained settings
         self.frames = FrameStack(self.obs_cfg, 1)
         self.target = np.array([target_xy], dtype=np.float64)
+        self.escape = StuckEscape(escape, 1) if escape is not None and escape.enabled else None
+        self.first_us: int | None = None  # the first sample's time (the escape's clock)
         self.heading = 0.0  # unknown until the boat first moves
         self.heading_known = False
         self.depth = depth_limit_m / 2  # until the first reading
@@ -155,11 +163,21 @@ class Pilot:
                 self.belief.update(np.array([reading[:2]]), np.array([self.depth]))
             if self.plane is not None and math.isfinite(reading[0]):
                 self.plane.update(np.array([reading[:2]]), np.array([self.depth]))
+        here = np.array([xy], dtype=np.float64)
+        target, escaping, started = self.target, False, False
+        if self.escape is not None:
+            if self.first_us is None:
+                self.first_us = int(time_us)
+                self.escape.reset(0.0, here)
+            known = np.isfinite(here).all(axis=1)  # without a fix the clock waits
+            before = int(self.escape.escapes[0])
+            target = self.escape.target((time_us - self.first_us) * 1e-6, np.where(known[:, None], here, 0.0), self.target, mask=known)
+            escaping, started = bool(self.escape.escaping[0]), int(self.escape.escapes[0]) > before
         frame = build_frame(
             self.obs_cfg,
-            xy=np.array([xy], dtype=np.float64),
+            xy=here,
             heading_rad=np.array([self.heading]),
-            target_xy=self.target,
+            target_xy=target,
             surge_accel=np.array([surge_accel]),
             yaw_accel=np.array([yaw_accel]),
             prev_action=self.prev_action,
@@ -170,7 +188,7 @@ class Pilot:
         obs = (self.frames.reset(frame) if self.prev is None else self.frames.push(frame))[0]
         self.prev = (time_us, speed_mps, self.heading, yaw_rate)
         action = np.clip(self.policy(obs[None])[0], -1.0, 1.0) if np.isfinite(obs).all() else np.zeros(2)
-        return PilotStep(obs, action, self.heading, source)
+        return PilotStep(obs, action, self.heading, source, escaping, started)
 
     def commit(self, action: np.ndarray) -> None:
         """The action actually sent (it is the next observation's previous action)."""

@@ -38,7 +38,7 @@ class MissionRun:
         if mission.prior_map is not None:
             with np.load(mission.prior_map) as f:
                 prior = (np.asarray(f["depth"], dtype=np.float64), float(f["resolution_m"]))
-        self.pilot = Pilot(OnnxPolicy(mission.policy), mission.belief, mission.area_m, mission.depth_limit_m, mission.target_xy, prior)
+        self.pilot = Pilot(OnnxPolicy(mission.policy), mission.belief, mission.area_m, mission.depth_limit_m, mission.target_xy, prior, mission.escape)
         self.dt_s = self.pilot.dt_s
         self.obs_cfg = self.pilot.obs_cfg
         self.log = RunLog(mission.log_dir, self.obs_cfg.feature_names, self.obs_cfg.n_frames)
@@ -212,6 +212,9 @@ class MissionRun:
         compass = usable_compass(s, m.heading_source)
         step = self.pilot.step(int(s.time_us), (x, y), float(s.speed_mps), float(s.course_deg), reading, compass)
         obs = step.obs
+        if step.escape_started:
+            e = m.escape
+            self.log.event(f"no {e.move_m:g} m of progress in {e.stuck_s:g} s: the policy is shown the target turned {e.angle_deg:g} deg for {e.escape_s:g} s")
         stop = self.supervisor.check_sample(s, (x, y), obs, compass)
         if stop is None and self.mission_time_s > m.timeouts.mission_s:
             stop = Stop("stopped", f"mission timeout ({m.timeouts.mission_s:g} s)")
@@ -247,6 +250,7 @@ class MissionRun:
                 "failsafe": s.failsafe,
                 "action_u": repr(float(action[0])),
                 "action_w": repr(float(action[1])),
+                "escaping": int(step.escaping),
                 "compute_ms": f"{compute_ms:.3f}",
                 "fw_command_latency_ms": f"{s.command_latency_us / 1e3:.2f}",
             },
@@ -316,6 +320,7 @@ def save_settings(run_dir, m: Mission) -> None:
         "depth_limit_m": m.depth_limit_m,
         "shallow_limit_m": m.shallow_limit_m,
         "belief": dataclasses.asdict(m.belief),
+        "escape": dataclasses.asdict(m.escape),
         "prior_map": None,
     }
     if m.prior_map is not None:

@@ -118,3 +118,18 @@ def test_check_command_exits_0_or_2_with_one_line_per_problem_and_no_traceback(t
 def test_point_in_polygon():
     sq = ((0, 0), (10, 0), (10, 10), (0, 10))
     assert point_in_polygon((5, 5), sq) and not point_in_polygon((11, 5), sq) and point_in_polygon((0, 5), sq)
+
+
+def test_the_escape_is_on_by_default_and_a_mission_can_tune_or_turn_it_off(tmp_path, policy_file):
+    from companion.escape import MISSION_DEFAULT
+
+    assert load_mission(write(tmp_path, GOOD)).escape == MISSION_DEFAULT and MISSION_DEFAULT.enabled
+    assert not load_mission(write(tmp_path, GOOD + "escape: off\n")).escape.enabled
+    m = load_mission(write(tmp_path, GOOD + "escape: {stuck_s: 45, angle_deg: 60}\n"))
+    assert (m.escape.stuck_s, m.escape.angle_deg, m.escape.escape_s) == (45.0, 60.0, MISSION_DEFAULT.escape_s)
+    assert not load_mission(write(tmp_path, GOOD + "escape: {stuck_s: 0}\n")).escape.enabled
+    bad = problems(tmp_path, GOOD + "escape: {stuck: 30, move_m: -1, angle_deg: 200}\n")
+    assert any(p.startswith("escape.stuck: unknown field") for p in bad)
+    assert any(p.startswith("escape.move_m: must be >= 0") for p in bad)
+    assert any("angle_deg" in p for p in problems(tmp_path, GOOD + "escape: {angle_deg: 200}\n"))
+    assert any(p.startswith("escape: expected a mapping") for p in problems(tmp_path, GOOD + "escape: 30\n"))

@@ -272,3 +272,25 @@ def test_break_anatomy_accounts_for_every_stay_in_the_margin(tiny_model, tmp_pat
     assert main(["break-anatomy", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--json", str(j)]) == 0
     assert json.loads(j.read_text())["boats"] == 4
     assert main(["break-anatomy", "--policy", str(out), "--maps", str(lake_dir), "--margin", "0"]) == 2
+
+
+def test_rollout_counts_escapes_and_evaluate_escape_flies_as_the_companion(lake_maps, lake_dir, tmp_path):
+    """A boat that never moves is shown a turned target at 30, 50 and 70 s of an 80 s
+    episode (each escape that did not move it is followed at once by the other side)."""
+    import csv
+    import json
+
+    from training.cli import main
+
+    cfg = {"variant": "no_gp", "max_steps": 400, "escape": {"stuck_s": 30.0}}
+    still = run_episodes(BoatWorld(3, cfg, seed=0, maps=lake_maps), lambda w: np.zeros((w.n, 2)), 5)
+    assert (still["outcome"] == TIMEOUT).all() and (still["escapes"] == 3).all()
+    off = run_episodes(BoatWorld(3, dict(cfg, escape={"stuck_s": 0.0}), seed=0, maps=lake_maps), lambda w: np.zeros((w.n, 2)), 5)
+    assert (off["escapes"] == 0).all()
+    j = tmp_path / "esc.json"
+    assert main(["evaluate", "--policy", "baseline:band_follower", "--maps", str(lake_dir), "--episodes", "6", "--max-steps", "300", "--escape", "--set", "escape.escape_s=10", "--json", str(j)]) == 0
+    res = json.loads(j.read_text())
+    assert res["escape"]["stuck_s"] == 30.0 and res["escape"]["escape_s"] == 10.0 and 0 <= res["escape"]["episodes_with_escapes"] <= 6
+    rows = list(csv.DictReader(open(j.with_suffix(".episodes.csv"))))
+    assert len(rows) == 6 and sum(int(r["escapes"]) > 0 for r in rows) == res["escape"]["episodes_with_escapes"]
+    assert main(["evaluate", "--policy", "baseline:band_follower", "--maps", str(lake_dir), "--episodes", "2", "--escape", "--set", "escape.angle_deg=400"]) == 2

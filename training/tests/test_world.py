@@ -394,3 +394,51 @@ def test_gp_plane_world_feeds_its_plane_each_reading_and_starts_it_again_each_ep
         r = w.step(rng.uniform(-1, 1, (8, 2)), auto_reset=True)
     fresh = w.steps == 0  # timed out at 30 (or ended earlier and started again at just this step)
     assert fresh.any() and (w.plane.count[fresh] == 1).all()
+
+
+def test_the_worlds_escape_turns_the_target_as_the_pilots_does(strip_maps):
+    """A parked boat: after escape.stuck_s the world and the companion's pilot
+    (fed the world's positions, headings and times) show the policy the same
+    turned bearing, at the same steps, and the true target again after it."""
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "companion" / "tests"))
+    from companion.belief import BeliefConfig
+    from companion.escape import EscapeConfig
+    from companion.pilot import Pilot
+    from companion.policy import OnnxPolicy
+    from policy_factory import make_policy
+
+    esc = {"stuck_s": 2.0, "move_m": 0.5, "escape_s": 1.0, "angle_deg": 90.0}
+    w = BoatWorld(1, {"variant": "no_gp", "escape": esc}, seed=0, maps=strip_maps)
+    w.reset()
+    with tempfile.TemporaryDirectory() as d:
+        make_policy(f"{d}/p.onnx", variant="no_gp")
+        pilot = Pilot(OnnxPolicy(f"{d}/p.onnx"), BeliefConfig(), w.maps.extent_m, 3.0, tuple(w.target_xy[0]), escape=EscapeConfig(**esc))
+    i_bearing = w.obs_cfg.feature_names.index("bearing")
+    compass = lambda: 90.0 - math.degrees(w.state.psi[0])  # noqa: E731
+
+    def bearings():
+        return w.obs.reshape(w.obs_cfg.n_frames, -1)[-1, i_bearing]
+
+    p = pilot.step(0, tuple(w.state.xy()[0]), 0.0, 0.0, None, compass_deg=compass())
+    seen = [(bearings(), p.obs.reshape(w.obs_cfg.n_frames, -1)[-1, i_bearing], p.escaping)]
+    for k in range(1, 26):
+        w.step(np.zeros((1, 2)), auto_reset=False)
+        p = pilot.step(k * 200_000, tuple(w.state.xy()[0]), 0.0, 0.0, None, compass_deg=compass())
+        pilot.commit(np.zeros(2))
+        seen.append((bearings(), p.obs.reshape(w.obs_cfg.n_frames, -1)[-1, i_bearing], p.escaping))
+    world_b, pilot_b, escaping = map(np.array, zip(*seen))
+    np.testing.assert_allclose(world_b, pilot_b, atol=1e-5)
+    # 2 s parked (10 steps), then 1 s to the right, 1 s to the left, ...: it never moves, so each escape follows the last.
+    assert not escaping[:10].any() and escaping[10:].all()
+    assert w.escape.escapes[0] == pilot.escape.escapes[0] == 4
+    b0 = world_b[0]  # bearing / pi
+    np.testing.assert_allclose(world_b[10:15], b0 - 0.5, atol=1e-6)
+    np.testing.assert_allclose(world_b[15:20], b0 + 0.5, atol=1e-6)
+    np.testing.assert_allclose(world_b[20:25], b0 - 0.5, atol=1e-6)
+    # A new episode starts without an escape.
+    w.reset()
+    assert not w.escape.escaping[0] and w.escape.escapes[0] == 0

@@ -164,6 +164,14 @@ def cmd_evaluate(a) -> int:
         return 2
     try:
         overrides = _world_overrides(a)
+        if a.escape:  # the companion's default escape, under any --set escape.*
+            import dataclasses
+
+            from companion.escape import MISSION_DEFAULT
+
+            from .evaluate import merge_config
+
+            overrides = merge_config({"escape": dataclasses.asdict(MISSION_DEFAULT)}, overrides)
         if a.max_steps is not None:
             overrides["max_steps"] = a.max_steps
         res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides, paired=a.paired)
@@ -344,6 +352,11 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--seed", type=int, default=0, help="another seed, other episodes (none shared with seed 0's)")
     v.add_argument("--json", help="metrics here, and every episode in the .episodes.csv beside it")
     v.add_argument("--max-steps", type=int, help="episode time limit in steps (default: the policy's training world, 400 = 80 s)")
+    v.add_argument(
+        "--escape",
+        action="store_true",
+        help="as the companion flies: a parked boat is shown a turned target for a while (companion.escape; tune with --set escape.stuck_s=...)",
+    )
     v.add_argument(
         "--paired",
         action="store_true",

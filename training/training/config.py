@@ -15,6 +15,7 @@ from typing import Any, Mapping
 import yaml
 
 from companion.belief import BeliefConfig
+from companion.escape import EscapeConfig
 from companion.observation import VARIANTS
 from companion.plane import PlaneConfig
 
@@ -160,6 +161,9 @@ class WorldConfig:
     """The frozen LSTM gradient estimator, for the ``lstm`` variant only."""
     fast_belief: bool = True
     """Use the numba kernels (tested equal to companion.belief) when available."""
+    escape: EscapeConfig = field(default_factory=EscapeConfig)
+    """A detour target for a boat that has stopped moving (companion.escape): off
+    (stuck_s 0) unless set, as in training; the companion's missions turn it on."""
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:

@@ -19,7 +19,7 @@ import numpy as np
 from .difficulty import goal_seeking_action, straight_line_unsafe
 from .mapset import MapSet
 from .rollout import metrics, run_episodes
-from .world import OUTCOME_NAMES, BoatWorld, spaced_seed
+from .world import DEPTH_BREAK, OUTCOME_NAMES, SUCCESS, BoatWorld, spaced_seed
 
 BASELINES = ("baseline:goal_seeking", "baseline:band_follower")
 
@@ -101,13 +101,20 @@ def evaluate(
             "max_steps": world.cfg.max_steps,
         }
     )
+    if world.escape is not None:
+        esc = ep["escapes"] > 0
+        res["escape"] = _plain(world.cfg.escape) | {
+            "episodes_with_escapes": int(esc.sum()),
+            "success_rate_of_those": float((ep["outcome"][esc] == SUCCESS).mean()) if esc.any() else None,
+            "depth_break_rate_of_those": float((ep["outcome"][esc] == DEPTH_BREAK).mean()) if esc.any() else None,
+        }
     return res, ep
 
 
 def write_episodes_csv(path: Path, ep: dict, maps: list[str] | None = None) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["map_index", "start_x", "start_y", "target_x", "target_y", "outcome", "length", "start_geodesic_m", "end_geodesic_m", "receding_steps", "episode"])
+        w.writerow(["map_index", "start_x", "start_y", "target_x", "target_y", "outcome", "length", "start_geodesic_m", "end_geodesic_m", "receding_steps", "episode", "escapes"])
         for i in range(len(ep["outcome"])):
             w.writerow(
                 [
@@ -120,6 +127,7 @@ def write_episodes_csv(path: Path, ep: dict, maps: list[str] | None = None) -> N
                     round(float(ep["end_geodesic_m"][i]), 3),
                     int(ep["receding_steps"][i]),
                     int(ep["episode"][i]),
+                    int(ep["escapes"][i]),
                 ]
             )
 

@@ -36,8 +36,9 @@ def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False
     ones). Returns per-episode arrays: outcome, length, map_index, start_xy,
     target_xy, the per-episode sums of |du|/dt and |dr|/dt, the geodesic
     distance to the target (m) at the start and the end, the number of
-    steps that took the boat farther from the target (geodesic distance up)
-    and ``episode``, the episode's number in the order they were started.
+    steps that took the boat farther from the target (geodesic distance up),
+    ``episode``, the episode's number in the order they were started, and
+    ``escapes``, how often the world's ``escape`` turned the target.
 
     ``paired_seed``: episode j is drawn from ``episode_seed(paired_seed, j)``
     instead of the boat's own generator, and the arrays are in episode order,
@@ -56,7 +57,7 @@ def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False
     world.reset()
     number = np.arange(n)  # the episode each boat is running
     dt = world.cfg.dt_s
-    rec = {k: [] for k in ("outcome", "length", "map_index", "start_xy", "target_xy", "sum_du", "sum_dr", "start_geodesic_m", "end_geodesic_m", "receding_steps", "episode")}
+    rec = {k: [] for k in ("outcome", "length", "map_index", "start_xy", "target_xy", "sum_du", "sum_dr", "start_geodesic_m", "end_geodesic_m", "receding_steps", "episode", "escapes")}
     cur = {"map_index": world.map_index.copy(), "start_xy": world.start_xy.copy(), "target_xy": world.target_xy.copy(), "start_geodesic_m": world.geodesic.copy()}
     sum_du = np.zeros(n)
     sum_dr = np.zeros(n)
@@ -85,6 +86,7 @@ def run_episodes(world: BoatWorld, policy, episodes: int, progress: bool = False
             rec["end_geodesic_m"].append(world.last_geodesic[i])
             rec["receding_steps"].append(int(receding[i]))
             rec["episode"].append(int(number[i]))
+            rec["escapes"].append(int(world.last_escapes[i]))
             for key in cur:
                 rec[key].append(cur[key][i].copy())
             finished += 1

@@ -126,6 +126,11 @@ class BoatWorld:
             self.grad_state = self.grad_model.initial_state(self.n)
             self.grad_prev_depth = np.zeros(self.n)
         self.frames = FrameStack(self.obs_cfg, self.n)
+        self.escape = None
+        if cfg.escape.enabled:
+            from companion.escape import StuckEscape
+
+            self.escape = StuckEscape(cfg.escape, self.n)
         self.state = BoatState(self.n)
         n = self.n
         self.map_index = np.zeros(n, dtype=np.int64)
@@ -156,6 +161,7 @@ class BoatWorld:
         self.last_u = np.zeros(n)  # velocities at the end of the last step, before any reset
         self.last_geodesic = np.zeros(n)  # geodesic distance to the target at the end of the last step, before any reset
         self.last_r = np.zeros(n)
+        self.last_escapes = np.zeros(n, dtype=np.int64)  # escapes (cfg.escape) of each boat's episode so far, before any reset
         # What the boat knows without a compass (randomization.gnss_heading), as companion.pilot computes it.
         self.gnss_heading = np.zeros(n)
         self.gnss_heading_known = np.zeros(n, dtype=bool)
@@ -262,6 +268,8 @@ class BoatWorld:
         self.depth_reading[idx] = z[idx]
         self.geodesic[idx] = ms.geodesic_at(self.map_index[idx], self.goal_index[idx], xy[idx])
         known_xy = xy + self.noise_gnss[:, 0]  # where the boat thinks it is
+        if self.escape is not None:
+            self.escape.reset(0.0, known_xy, mask)
         if self.belief is not None:
             self.belief.reset(mask)
             self.belief.update(known_xy, np.where(mask, z, np.nan))
@@ -306,11 +314,14 @@ class BoatWorld:
             grads = self._lstm_gradients(surge_accel, yaw_accel, mask)
         rz = self.cfg.randomization
         heading = self.gnss_heading if (rz.gnss_heading or rz.compass) else self.state.psi
+        target = self.target_xy
+        if self.escape is not None:  # a parked boat is shown a turned target for a while
+            target = self.escape.target(self.steps * self.cfg.dt_s, xy, self.target_xy, mask)
         return build_frame(
             self.obs_cfg,
             xy=xy,
             heading_rad=heading,
-            target_xy=self.target_xy,
+            target_xy=target,
             surge_accel=surge_accel,
             yaw_accel=yaw_accel,
             prev_action=self.prev_action,
@@ -434,6 +445,8 @@ class BoatWorld:
         obs = self._with_critic(self.frames.push(frame))  # extras at the boats' final state, before any reset
         done = terminated | truncated
         episode_length = np.where(done, t, 0)
+        if self.escape is not None:  # this step's escape counts, before any reset
+            self.last_escapes = self.escape.escapes.copy()
         terminal_obs = None
         if done.any():
             terminal_obs = obs.copy()
