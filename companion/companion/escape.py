@@ -7,7 +7,7 @@ point of its own observation stays until the mission's time runs out (in
 the simulator, 7 % of 600 s missions with ``models/default.onnx``, the boat
 inside a 1 m box for the last 200 s). When the boat has moved less than
 ``move_m`` for ``stuck_s``, the policy is shown, for ``escape_s``, a target
-turned ``angle_deg`` about the boat (same distance, the bearing rotated), so
+turned ``angle_deg`` (45 by default) about the boat (same distance, the bearing rotated), so
 it travels along the obstacle instead of into it; the depth stays the
 policy's own business throughout, so the detour respects the safe band as
 any leg does. Then the real target comes back. An escape that did not move
@@ -34,7 +34,7 @@ class EscapeConfig:
     """A move farther than this from where the boat was restarts the clock (m)."""
     escape_s: float = 20.0
     """How long the turned target is shown (s)."""
-    angle_deg: float = 90.0
+    angle_deg: float = 45.0
     """How far the target's bearing is turned (degrees; first to the right, then alternating)."""
 
     def __post_init__(self) -> None:
@@ -53,9 +53,8 @@ class EscapeConfig:
 
 
 MISSION_DEFAULT = EscapeConfig(stuck_s=30.0)
-"""The companion's setting unless a mission says otherwise (measured in docs/training.md,
-"A parked boat"): on the validation lakes with ``models/default.onnx`` it turned 83.6 %
-success within 600 s into 88.9 %, depth breaks 10.1 and 10.7 %."""
+"""The companion's setting unless a mission says otherwise, chosen on the validation
+lakes (docs/training.md, "A parked boat: the escape"): 30 s, 2 m, 20 s, 45 degrees."""
 
 
 class StuckEscape:

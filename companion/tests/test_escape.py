@@ -79,3 +79,12 @@ def test_off_means_off():
     assert not EscapeConfig().enabled and MISSION_DEFAULT.enabled
     with pytest.raises(ValueError, match="off"):
         StuckEscape(EscapeConfig(), 1)
+
+
+def test_the_mission_default_turns_45_degrees_after_30_s():
+    esc = StuckEscape(MISSION_DEFAULT, 1)
+    esc.reset(0.0, np.array([[0.0, 5.0]]))
+    before = _run(esc, [29.8])[0]
+    (turned,) = _run(esc, [30.0])
+    np.testing.assert_array_equal(before, TARGET)
+    np.testing.assert_allclose(turned, [[10 * math.cos(math.pi / 4), 5.0 - 10 * math.sin(math.pi / 4)]], atol=1e-9)
