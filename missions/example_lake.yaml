@@ -47,6 +47,11 @@ timeouts: {heartbeat_s: 3, sample_s: 1, sbes_s: 1, gnss_s: 1, connect_s: 30, mis
 # When the serial line drops: reconnect and resume, or stop.
 on_link_loss: reconnect
 
+# A boat that has moved less than move_m in stuck_s is shown the target turned angle_deg
+# (right, then left) for escape_s, so it stops holding station in front of a shore
+# (docs/field.md). These are the defaults; `escape: off` turns it off.
+escape: {stuck_s: 30, move_m: 2, escape_s: 20, angle_deg: 45}
+
 # Each run writes a directory here: tlog, samples.csv, summary.json, report.png.
 log_dir: ../runs/missions
 

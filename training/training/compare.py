@@ -131,7 +131,7 @@ def markdown(rows: list[dict]) -> str:
             f" {pct(d['difference'])} ({pct(d['ci95'][0])} … {pct(d['ci95'][1])}) | {d['mcnemar_p']:.3f} |"
         )
     s = rows[0]["success"]
-    lines += ["", f"(standard error of a success difference here: {100 * s['se']:.1f} points paired, {100 * s['se_if_unpaired']:.1f} had the episodes been drawn apart)"]
+    lines += ["", f"(standard error of the first row's success difference: {100 * s['se']:.1f} points paired, {100 * s['se_if_unpaired']:.1f} had the episodes been drawn apart)"]
     return "\n".join(lines) + "\n"
 
 
