@@ -165,13 +165,12 @@ class Pilot:
                 self.plane.update(np.array([reading[:2]]), np.array([self.depth]))
         here = np.array([xy], dtype=np.float64)
         target, escaping, started = self.target, False, False
-        if self.escape is not None:
-            if self.first_us is None:
+        if self.escape is not None and np.isfinite(here).all():  # without a position it waits
+            if self.first_us is None:  # its clock starts at the first known position
                 self.first_us = int(time_us)
                 self.escape.reset(0.0, here)
-            known = np.isfinite(here).all(axis=1)  # without a fix the clock waits
             before = int(self.escape.escapes[0])
-            target = self.escape.target((time_us - self.first_us) * 1e-6, np.where(known[:, None], here, 0.0), self.target, mask=known)
+            target = self.escape.target((time_us - self.first_us) * 1e-6, here, self.target)
             escaping, started = bool(self.escape.escaping[0]), int(self.escape.escapes[0]) > before
         frame = build_frame(
             self.obs_cfg,

@@ -88,3 +88,18 @@ def test_the_mission_default_turns_45_degrees_after_30_s():
     (turned,) = _run(esc, [30.0])
     np.testing.assert_array_equal(before, TARGET)
     np.testing.assert_allclose(turned, [[10 * math.cos(math.pi / 4), 5.0 - 10 * math.sin(math.pi / 4)]], atol=1e-9)
+
+
+def test_the_pilots_escape_waits_for_a_position(policy_file):
+    """Samples without a fix neither start the escape's clock nor count as parked."""
+    from companion.belief import BeliefConfig
+    from companion.pilot import Pilot
+    from companion.policy import OnnxPolicy
+
+    p = Pilot(OnnxPolicy(policy_file), BeliefConfig(), (50.0, 50.0), 3.0, (40.0, 40.0), escape=MISSION_DEFAULT)
+    nan = (math.nan, math.nan)
+    for k in range(200):  # 40 s without a fix
+        assert not p.step(k * 200_000, nan, 0.0, 0.0, None, compass_deg=0.0).escaping
+    steps = [p.step((200 + k) * 200_000, (10.0, 10.0), 0.0, 0.0, None, compass_deg=0.0) for k in range(151)]
+    assert not any(s.escaping for s in steps[:150]) and steps[150].escaping and steps[150].escape_started  # 30 s after the first fix
+    assert p.first_us == 200 * 200_000
