@@ -50,6 +50,7 @@ def simulate(
     slew_per_s: float | None = None,
     supervisor: bool = False,
     gnss_noise_m: float | None = None,
+    mission_s: float | None = None,
 ) -> tuple[bool, Faults]:
     """The simulator's outcome for the episode `pick_episode(one, 0, seed)` draws,
     and that episode's deployment effects as faults for the loop to inject (the
@@ -60,10 +61,12 @@ def simulate(
     episode as a failure, as the companion's supervisor stops the boat on one
     (the simulator otherwise judges only the true depth under the boat).
     `gnss_noise_m`: the GNSS position error on both sides, None: as the
-    randomization says."""
+    randomization says. `mission_s`: the episode's time limit (default
+    MISSION_S, the simulator's 400 steps)."""
     cfg = dict(policy.world_config or {})
     cfg.update({"maps_dir": "unused", "max_maps": None})
     cfg["escape"] = dataclasses.asdict(MISSION_DEFAULT)  # as the loop's companion flies (its missions name no escape)
+    cfg["max_steps"] = int(round((mission_s or MISSION_S) / float(cfg.get("dt_s", 0.2))))
     if randomization:
         cfg["randomization"] = randomization  # "deployment": what the boat sees, whatever the policy trained in
     if gnss_noise_m is not None:
@@ -163,6 +166,7 @@ def soak(
     reuse_loop: dict | None = None,
     gnss_noise_m: float | None = None,
     first: int = 0,
+    mission_s: float = MISSION_S,
 ) -> dict:
     """Both sides with the deployment effects on (randomization "deployment", the
     default: the loop always has the boat's view of heading), or with the
@@ -178,7 +182,8 @@ def soak(
     sides; None: the randomization's (0 in "deployment").
     `first`: the number of the first mission (missions first .. first +
     missions - 1), to fly more missions than an earlier soak without
-    repeating its."""
+    repeating its. `mission_s`: each mission's time, on both sides (the
+    simulator's 80 s by default; 600 s is a mission's default on the water)."""
     slew = None
     if sim_slew == "firmware":
         slew = float((fw_params or {}).get("SLEW", firmware_params()["SLEW"]))
@@ -189,7 +194,7 @@ def soak(
     for k in range(first, first + missions):
         mi = k % maps.n_maps
         one = MapSet([maps.maps[mi]], maps.task)
-        sim_ok, faults = simulate(policy, one, seed=k, randomization=randomization, slew_per_s=slew, supervisor=sim_supervisor, gnss_noise_m=gnss_noise_m)
+        sim_ok, faults = simulate(policy, one, seed=k, randomization=randomization, slew_per_s=slew, supervisor=sim_supervisor, gnss_noise_m=gnss_noise_m, mission_s=mission_s)
         if reuse_loop is not None:
             old = old_rows[k]
             assert old["lake"] == one.names[0], (old["lake"], k, one.names[0])
@@ -197,7 +202,7 @@ def soak(
             log(f"{k:3d} {old['lake']}: sim {'success' if sim_ok else 'fail':7s} | loop {old['hil_outcome']} ({old['hil_reason']}; world: {old.get('world_outcome')}) [reused]")
             continue
         with tempfile.TemporaryDirectory() as d:
-            hil = run("unused", 0, k, Path(policy_path), Path(d), mission_s=MISSION_S, clock=clock, faults=faults, maps=one, fw_params=fw_params)
+            hil = run("unused", 0, k, Path(policy_path), Path(d), mission_s=mission_s, clock=clock, faults=faults, maps=one, fw_params=fw_params)
         # Success in the loop: the companion reached the target and the world saw no unsafe water first.
         hil_ok = hil["outcome"] == "success" and hil.get("world_outcome", "success") == "success"
         rows.append(
@@ -223,6 +228,7 @@ def soak(
     return {
         "missions": len(rows),
         "first_mission": first,
+        "mission_s": mission_s,
         "policy": str(policy_path),
         "clock": clock,
         "randomization": _randomization(policy, randomization, gnss_noise_m),
@@ -269,9 +275,12 @@ def main(argv=None) -> int:
     )
     p.add_argument("--sim-supervisor", action="store_true", help="the simulator side also stops on an echosounder reading beyond the limits, as the companion does")
     p.add_argument("--gnss-noise", type=float, metavar="M", help="a GNSS position error (m, per coordinate and fix) on both sides; default: the randomization's (none)")
+    p.add_argument("--mission-s", type=float, default=MISSION_S, metavar="S", help=f"each mission's time on both sides (default {MISSION_S:g} s, the simulator's episode; a mission on the water has 600)")
     p.add_argument("--reuse-loop", metavar="JSON", help="take the loop outcomes from this earlier result (same policy, missions, firmware parameters); run only the simulator")
     p.add_argument("--json")
     a = p.parse_args(argv)
+    if not a.mission_s > 0:
+        p.error(f"--mission-s {a.mission_s}: must be > 0")
     if a.missions < 1 or a.first < 0:
         p.error(f"--missions {a.missions} --first {a.first}: need at least one mission and a first mission number >= 0")
     fw_params = {}
@@ -291,12 +300,13 @@ def main(argv=None) -> int:
     if a.reuse_loop:
         reuse = json.loads(Path(a.reuse_loop).read_text())
         reuse["_path"] = a.reuse_loop
-        same = {"policy": str(Path(a.policy)), "clock": a.clock, "firmware_params": fw_params, "gnss_noise_m": a.gnss_noise or 0.0}
+        same = {"policy": str(Path(a.policy)), "clock": a.clock, "firmware_params": fw_params, "gnss_noise_m": a.gnss_noise or 0.0, "mission_s": a.mission_s}
         theirs = {
             "policy": reuse.get("policy"),
             "clock": reuse.get("clock"),
             "firmware_params": reuse.get("firmware_params", {}),
             "gnss_noise_m": (reuse.get("randomization") or {}).get("gnss_noise_m", 0.0),
+            "mission_s": reuse.get("mission_s", MISSION_S),
         }
         have = {r["mission"] for r in reuse.get("rows", [])}
         if same != theirs or not set(range(a.first, a.first + a.missions)) <= have:
@@ -314,6 +324,7 @@ def main(argv=None) -> int:
         reuse_loop=reuse,
         gnss_noise_m=a.gnss_noise,
         first=a.first,
+        mission_s=a.mission_s,
     )
     print(json.dumps({k: v for k, v in res.items() if k != "rows"}, indent=2))
     if a.json:
