@@ -89,7 +89,9 @@ def test_a_slow_start_up_changes_nothing_in_the_mission(tmp_path, lakes):
     assert len(a) > 400  # > 4 s of mission
     assert a[0][1:] == b[0][1:] and math.hypot(a[0][1] - runs[0]["start_xy"][0], a[0][2] - runs[0]["start_xy"][1]) < 0.05  # held at the start until armed
     assert a == b
-    assert math.hypot(a[-1][1] - a[0][1], a[-1][2] - a[0][2]) > 1.0  # and the boat went somewhere
+    path_m = sum(math.hypot(q[1] - p[1], q[2] - p[2]) for p, q in zip(a, a[1:]))
+    print(f"track since armed: {path_m:.2f} m, {math.hypot(a[-1][1] - a[0][1], a[-1][2] - a[0][2]):.2f} m from its start")
+    assert path_m > 1.0  # and the boat went somewhere (a policy may turn and feel its way first: the track, not the net move)
 
 
 def test_latency_and_jitter_50_30_ms_land_on_the_firmware_clock_and_the_mission_goes_on(tmp_path, lakes):

@@ -4,8 +4,9 @@ The trained policies sometimes stop where the way to the target looks
 blocked (a shore or deep water between the boat and the target, as the belief
 sees it) and hold their station there: a deterministic policy at a fixed
 point of its own observation stays until the mission's time runs out (in
-the simulator, 7 % of 600 s missions with ``models/default.onnx``, the boat
-inside a 1 m box for the last 200 s). When the boat has moved less than
+the simulator, 7 % of 600 s missions with the five-network ensemble shipped
+before the eight, the boat inside a box of a metre or two for the last 200 s;
+docs/training.md, "A parked boat: the escape"). When the boat has moved less than
 ``move_m`` for ``stuck_s``, the policy is shown, for ``escape_s``, a target
 turned ``angle_deg`` (45 by default) about the boat (same distance, the bearing rotated), so
 it travels along the obstacle instead of into it; the depth stays the
