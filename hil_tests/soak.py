@@ -34,6 +34,7 @@ from mission import pick_episode, run  # noqa: E402
 
 from companion.escape import MISSION_DEFAULT  # noqa: E402
 from companion.policy import OnnxPolicy  # noqa: E402
+from training.compare import mcnemar_p as exact_mcnemar_p  # noqa: E402
 from training.config import WorldConfig  # noqa: E402
 from training.evaluate import merge_config  # noqa: E402
 from training.mapset import MapSet  # noqa: E402
@@ -144,13 +145,7 @@ def mcnemar_p(sim: list[bool], hil: list[bool]) -> float:
     equally often. (20 missions cannot pin a gap to 10 points -- a success rate
     over 20 episodes moves by about 11 -- but a loop that systematically loses
     episodes the simulator wins shows here.)"""
-    b = sum(1 for s, h in zip(sim, hil) if s and not h)
-    c = sum(1 for s, h in zip(sim, hil) if h and not s)
-    n = b + c
-    if n == 0:
-        return 1.0
-    tail = sum(math.comb(n, i) for i in range(0, min(b, c) + 1)) / 2**n
-    return min(1.0, 2 * tail)
+    return exact_mcnemar_p(sum(1 for s, h in zip(sim, hil) if s and not h), sum(1 for s, h in zip(sim, hil) if h and not s))
 
 
 def soak(
