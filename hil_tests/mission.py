@@ -157,7 +157,10 @@ class Flight:
 
     def summary(self) -> dict:
         (run_dir,) = (self.tmp_path / "runs").iterdir()
-        return json.loads((run_dir / "summary.json").read_text())
+        path = run_dir / "summary.json"
+        if not path.exists() and self.proc.poll() is not None:  # say what the companion said, not only that a file is missing
+            raise AssertionError(f"{path} missing; the companion exited {self.proc.returncode}:\n{self.proc.stdout.read()[-4000:]}")
+        return json.loads(path.read_text())
 
     def close(self, wait_s: float = 20.0) -> str:
         try:

@@ -242,6 +242,33 @@ def test_link_loss_stops_when_the_mission_says_so(tmp_path, boat):
     assert s["outcome"] == "aborted" and "link lost" in s["reason"]
 
 
+def test_a_fault_of_the_companion_itself_still_stops_the_boat_and_writes_the_summary(tmp_path, boat, monkeypatch, capsys):
+    """An exception no stop rule foresaw (here injected into the pilot's tenth step):
+    the boat is disarmed, the run directory gets its summary with the error as the
+    reason, and the traceback goes to events.log and stderr -- nothing of the run lost."""
+    from companion.mission import load_mission
+    from companion.pilot import Pilot
+    from companion.runner import run_mission
+
+    fw, world = boat
+    real_step, calls = Pilot.step, []
+
+    def step(self, *a, **k):
+        calls.append(1)
+        if len(calls) == 10:
+            raise RuntimeError("a bug in the pilot")
+        return real_step(self, *a, **k)
+
+    monkeypatch.setattr(Pilot, "step", step)
+    s = run_mission(load_mission(mission(tmp_path, fw)))
+    assert s["outcome"] == "aborted" and s["reason"] == "internal error: RuntimeError: a bug in the pilot"
+    assert summary(tmp_path)["reason"] == s["reason"] and summary(tmp_path)["samples"] == 9
+    events = (run_dir(tmp_path) / "events.log").read_text()
+    assert "Traceback" in events and "a bug in the pilot" in events and "disarmed" in events
+    assert "RuntimeError: a bug in the pilot" in capsys.readouterr().err
+    assert world.pwm == (1500, 1500)
+
+
 def test_signed_mission_against_signing_firmware(tmp_path):
     from companion.vectors import SIGNING_KEY
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import select
+import sys
 import time
 from collections import deque
 
@@ -157,7 +158,10 @@ class MissionRun:
                 if msg.get_type() == "ASV_SAMPLE" and msg.get_srcSystem() == FIRMWARE_SYSID:
                     if msg.seq <= self.last_seq and self.last_seq - msg.seq < 1000:
                         continue  # a stale sample (e.g. buffered across a reconnect)
-                    stop = self.on_sample(msg)
+                    try:
+                        stop = self.on_sample(msg)
+                    except LinkLost as e:  # a command or heartbeat that could not be written (e.g. a write timeout)
+                        stop = self._link_lost(str(e))
                     if stop:
                         return stop
             if time.monotonic() - self.last_sample_wall > m.timeouts.sample_s:
@@ -340,6 +344,14 @@ def run_mission(mission: Mission) -> dict:
         stop = Stop("aborted", "interrupted (Ctrl-C)")
     except MissionAbort as e:
         stop = Stop("aborted", str(e))
+    except Exception as e:  # a fault of this program: the boat is stopped and the run directory still gets its summary
+        import traceback
+
+        stop = Stop("aborted", f"internal error: {type(e).__name__}: {e}")
+        crash = traceback.format_exc()
+        print(crash, file=sys.stderr)
+        if run is not None:
+            run.log.event("internal error:\n" + crash)
     finally:
         if run is not None:
             try:

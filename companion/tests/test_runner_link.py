@@ -114,3 +114,35 @@ def test_the_handshake_asks_again_when_a_parameter_answer_is_lost(tmp_path):
         run.link.close()
         os.close(master)
         os.close(slave)
+
+
+def test_a_command_the_port_cannot_take_is_a_link_loss_not_a_crash(tmp_path):
+    """A serial write that times out (the firmware's side stopped reading: a stalled
+    USB bridge, a peer frozen under load) raises from inside a sample's handling,
+    where only reads were guarded: the mission must treat it as a link loss (and,
+    with ``on_link_loss: stop``, end with that reason), not die without a summary."""
+    import fcntl
+
+    master, slave, run = pty_mission(tmp_path, 'on_link_loss: stop\ntimeouts: {connect_s: 1, mission_s: 60, sample_s: 5.0}\n')
+    try:
+        m = dialect.load()
+        fw = m.MAVLink(None, srcSystem=FIRMWARE_SYSID, srcComponent=1)
+        # Fill the companion-to-firmware direction: nobody reads the master side.
+        fcntl.fcntl(slave, fcntl.F_SETFL, fcntl.fcntl(slave, fcntl.F_GETFL) | os.O_NONBLOCK)
+        filled = 0
+        try:
+            while True:
+                filled += os.write(slave, b"\0" * 1024)
+        except BlockingIOError:
+            pass
+        assert filled > 0
+        sample = fw.asv_sample_encode(2_200_000, 2_150_000, 2_100_000, 11, 460000898, 110001294, 1.5, 0.0, 0.0, 0.9, 0, 1500, 1500, 0, 0, 100, 1, 3, 9).pack(fw)
+        os.write(master, sample)
+        run.last_heartbeat_sent = time.monotonic()  # the pump's own heartbeat is not due: the sample's handling writes first
+        stop = run.loop()
+        assert run.last_seq == 11
+        assert stop.outcome == "aborted" and "link lost" in stop.reason and "timeout" in stop.reason.lower()
+    finally:
+        run.link.close()
+        os.close(master)
+        os.close(slave)

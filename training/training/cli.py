@@ -227,6 +227,20 @@ def cmd_ensemble(a) -> int:
     return 0
 
 
+def cmd_distill(a) -> int:
+    from .distill import DistillConfig, distill
+
+    try:
+        cfg = DistillConfig(teacher=a.teacher, variant=a.variant, out=a.out, iterations=a.iterations, steps_per_iteration=a.steps,
+                            n_envs=a.boats, epochs=a.epochs, beta=a.beta, maps_dir=a.maps, val_maps_dir=a.val_maps,
+                            val_episodes=a.val_episodes, seed=a.seed)
+        distill(cfg, argv=sys.argv)
+    except (FileNotFoundError, ValueError) as e:
+        print(f"distill: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def cmd_finalize(a) -> int:
     from .report import finalize
 
@@ -403,6 +417,21 @@ def build_parser() -> argparse.ArgumentParser:
     en.add_argument("policies", nargs="+", help="exported ONNX policies")
     en.add_argument("--out", required=True)
     en.set_defaults(func=cmd_ensemble)
+
+    di = sub.add_parser("distill", help="DAgger: a policy of --variant taught by a trained policy that sees more (e.g. privileged -> gp)")
+    di.add_argument("--teacher", required=True, help="the teacher's SB3 model (a run's best_model.zip; world_config.yaml beside it or in its run)")
+    di.add_argument("--variant", default="gp", help="the student's observation variant")
+    di.add_argument("--out", required=True, help="directory: student.zip, world_config.yaml, distill.csv")
+    di.add_argument("--iterations", type=int, default=6)
+    di.add_argument("--steps", type=int, default=1500, help="decision steps of every boat per iteration")
+    di.add_argument("--boats", type=int, default=64)
+    di.add_argument("--epochs", type=int, default=6, help="passes over all labels per iteration")
+    di.add_argument("--beta", type=float, default=0.5, help="iteration k hands an episode to the teacher with probability beta**k")
+    di.add_argument("--maps", help="lakes to collect on (default: the teacher's)")
+    di.add_argument("--val-maps", default="data/maps/val")
+    di.add_argument("--val-episodes", type=int, default=500)
+    di.add_argument("--seed", type=int, default=0)
+    di.set_defaults(func=cmd_distill)
 
     lt = sub.add_parser("train-lstm", help="the LSTM baseline's gradient estimator (frozen, numpy runtime)")
     lt.add_argument("--maps", default="data/maps/train")
