@@ -1,6 +1,7 @@
 """DAgger from a policy that sees more (``training.distill``), with tiny budgets."""
 
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -33,6 +34,8 @@ def test_distill_fits_a_gp_student_to_a_privileged_teacher_and_exports(tmp_path,
     rows = list(csv.DictReader(open(out / "distill.csv")))
     assert [int(r["labelled"]) for r in rows] == [120, 240]  # 4 boats x 30 steps per iteration, all kept
     assert all(0.0 <= float(r["val_success"]) <= 1.0 for r in rows)
+    tj = json.loads((out / "teacher.json").read_text())
+    assert tj["variant"] == "privileged" and tj["episodes"] == 4
     wc = yaml.safe_load((out / "world_config.yaml").read_text())
     assert wc["variant"] == "gp" and wc["max_steps"] == 50  # the teacher's world, the student's observation
     student = load_model(out / "student.zip")

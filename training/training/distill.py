@@ -22,7 +22,8 @@ lakes; the best iteration's model is kept.
 Written to ``--out``: ``student.zip`` (the best iteration's SB3 model, loadable
 by ``export``, ``evaluate`` and as a training config's ``init_model``),
 ``world_config.yaml`` (the student's world), ``distill.csv`` (one row per
-iteration) and ``command.txt``. Why a teacher that sees the true slopes and
+iteration), ``teacher.json`` (the teacher on the same held-out episodes)
+and ``command.txt``. Why a teacher that sees the true slopes and
 not the map-knowing controller: docs/training.md, "Not by imitating the
 controller that knows the map".
 """
@@ -30,6 +31,7 @@ controller that knows the map".
 from __future__ import annotations
 
 import csv
+import json
 import shlex
 import sys
 import time
@@ -130,6 +132,11 @@ def distill(cfg: DistillConfig, argv: list[str] | None = None, progress: bool = 
     def student_act(obs):
         with torch.no_grad():
             return actor(torch.as_tensor(obs, dtype=torch.float32), deterministic=True).numpy().astype(np.float64)
+
+    # The teacher on the held-out episodes the student will fly (same seed): the bar to reach.
+    tm = metrics(run_episodes(BoatWorld(min(100, cfg.val_episodes), twc, seed=777, maps=vmaps), lambda w: teacher_act(w.obs), cfg.val_episodes))
+    (out / "teacher.json").write_text(json.dumps({"teacher": str(teacher_path), "variant": twc.variant, "val_maps": cfg.val_maps_dir, **{k: tm[k] for k in ("episodes", "success_rate", "depth_break_rate", "mean_episode_length")}}, indent=2) + "\n")
+    print(f"teacher ({twc.variant}) on the held-out episodes: success {tm['success_rate']:.3f}, depth breaks {tm['depth_break_rate']:.3f}", flush=True)
 
     X, Y = [], []
     tw.reset()
