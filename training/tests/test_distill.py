@@ -39,6 +39,10 @@ def test_distill_fits_a_gp_student_to_a_privileged_teacher_and_exports(tmp_path,
     wc = yaml.safe_load((out / "world_config.yaml").read_text())
     assert wc["variant"] == "gp" and wc["max_steps"] == 50  # the teacher's world, the student's observation
     student = load_model(out / "student.zip")
+    o = torch.zeros(5, student.observation_space.shape[0])
+    log_std = student.policy.actor.get_action_dist_params(o)[1]
+    assert torch.allclose(log_std, torch.full_like(log_std, np.log(0.3)))  # the fine-tune's noise, not the untrained head's
+    assert float(student.log_ent_coef.exp()) == pytest.approx(0.1)
     t = load_model(teacher)
     assert student.observation_space.shape[0] > t.observation_space.shape[0]  # gp's frames are wider than privileged's
 

@@ -60,12 +60,20 @@ class DistillConfig:
     val_episodes: int = 500
     seed: int = 0
     torch_threads: int = 2
+    student_std: float = 0.3
+    """The saved student's exploration noise (SAC's Gaussian before the squash,
+    the same for every state): DAgger fits only the mean, and an untrained
+    log-std head would leave a SAC fine-tune (``init_model`` with ``warmup:
+    policy``) starting from actions near uniform noise. The saved entropy
+    coefficient is 0.1 (``set_student_std``)."""
 
     def __post_init__(self) -> None:
         if self.iterations < 1 or self.steps_per_iteration < 1 or self.n_envs < 1 or self.epochs < 1:
             raise ValueError("distill: iterations, steps_per_iteration, n_envs and epochs must be at least 1")
         if not 0.0 <= self.beta <= 1.0:
             raise ValueError(f"distill: beta must be in [0, 1], got {self.beta}")
+        if not self.student_std > 0:
+            raise ValueError(f"distill: student_std must be positive, got {self.student_std}")
         if self.val_episodes < 1:
             raise ValueError("distill: val_episodes must be at least 1")
 
@@ -77,6 +85,23 @@ def _student_model(world_cfg, n_envs: int, net_arch, seed: int, maps):
 
     env = make_vec_env(1, world_cfg, seed=seed, maps=maps)
     return SAC("MlpPolicy", env, policy_kwargs={"net_arch": list(net_arch)}, seed=seed, device="cpu", verbose=0, buffer_size=1, learning_starts=0)
+
+
+def set_student_std(model, std: float, ent_coef: float = 0.1) -> None:
+    """The actor's log-std head made constant (log(std) for every observation),
+    and SAC's entropy coefficient set to ``ent_coef``: a model loaded as
+    ``init_model`` keeps the file's coefficient, and SB3's starting 1.0 would
+    reward noise over the fitted mean in the fine-tune's first steps."""
+    import math
+
+    import torch
+
+    head = model.policy.actor.log_std
+    with torch.no_grad():
+        head.weight.zero_()
+        head.bias.fill_(math.log(std))
+        if getattr(model, "log_ent_coef", None) is not None:
+            model.log_ent_coef.fill_(math.log(ent_coef))
 
 
 def distill(cfg: DistillConfig, argv: list[str] | None = None, progress: bool = True) -> Path:
@@ -187,6 +212,7 @@ def distill(cfg: DistillConfig, argv: list[str] | None = None, progress: bool = 
               f"held-out success {m['success_rate']:.3f}, depth breaks {m['depth_break_rate']:.3f}", flush=True)
         if m["success_rate"] > best[0]:
             best = (m["success_rate"], it)
+            set_student_std(model, cfg.student_std)  # not fitted; the deterministic action does not read it
             model.save(out / "student.zip")
     print(f"best iteration {best[1]} (held-out success {best[0]:.3f}): {out / 'student.zip'}", flush=True)
     return out / "student.zip"
