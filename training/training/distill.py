@@ -78,7 +78,7 @@ class DistillConfig:
             raise ValueError("distill: val_episodes must be at least 1")
 
 
-def _student_model(world_cfg, n_envs: int, net_arch, seed: int, maps):
+def _student_model(world_cfg, net_arch, seed: int, maps):
     from stable_baselines3 import SAC
 
     from .envs import make_vec_env
@@ -146,7 +146,7 @@ def distill(cfg: DistillConfig, argv: list[str] | None = None, progress: bool = 
     sw = BoatWorld(cfg.n_envs, swc, seed=cfg.seed, maps=maps)
     if teacher.observation_space.shape[0] != tw.obs_size:
         raise ValueError(f"teacher: its model reads {teacher.observation_space.shape[0]} inputs, its world builds {tw.obs_size}")
-    model = _student_model(swc, cfg.n_envs, cfg.net_arch, cfg.seed, vmaps)
+    model = _student_model(swc, cfg.net_arch, cfg.seed, vmaps)
     actor = model.policy.actor
     opt = torch.optim.Adam(actor.parameters(), lr=cfg.learning_rate)
 
