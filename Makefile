@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.stamp-install
 MAPS   := data/maps/.stamp
 
-.PHONY: setup test test-python test-firmware firmware firmware-deps sitl firmware-bench fuzz demo maps bench difficulty gp-vs-exact clean
+.PHONY: setup test test-python test-firmware firmware firmware-deps sitl firmware-bench fuzz demo maps bench difficulty gp-vs-exact feature-study clean
 
 $(STAMP): companion/pyproject.toml training/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -75,6 +75,23 @@ difficulty: setup $(MAPS)
 
 gp-vs-exact: setup $(MAPS)
 	$(PY) -m training gp-vs-exact --maps data/maps/test --trajectories 10 --plot training/results/gp_vs_exact.png --json training/results/gp_vs_exact.json
+
+# The belief feature study (docs/training.md "The belief's features"): every setting's probe
+# gradients against the true ones, on the same readings, under a trained policy's driving and a
+# scripted weave, on the validation lakes; one table.
+FS_OUT := training/results/belief_features
+FS_SETTINGS := --baselines 0 \
+	--belief l3_mean:reference=mean --belief l2:lengthscale_m=2 --belief l1.5:lengthscale_m=1.5 \
+	--belief l1:lengthscale_m=1 --belief l0.75:lengthscale_m=0.75 --belief l0.5:lengthscale_m=0.5 \
+	--belief l1_mean:lengthscale_m=1,reference=mean --belief l1_noextrap:lengthscale_m=1,extrapolation=false \
+	--belief l1_ds1:lengthscale_m=1,extrapolation_step_m=1 --belief l1_ds3:lengthscale_m=1,extrapolation_step_m=3 \
+	--belief l1_p1_ds1:lengthscale_m=1,extrapolation_step_m=1,probe_m=1 --belief l1_p3_ds3:lengthscale_m=1,extrapolation_step_m=3,probe_m=3 \
+	--belief l1_cell0.5:lengthscale_m=1,cell_size_m=0.5 --belief l1_alpha0.9:lengthscale_m=1,extrapolation_confidence=0.9 \
+	--belief l1_base1:lengthscale_m=1,extrapolation_baseline_m=1 --belief l1_sigma0.05:lengthscale_m=1,sigma_sbes_m=0.05
+feature-study: setup $(MAPS)
+	$(PY) -m training probe-error --policy models/gp_seed0.onnx --maps data/maps/val --boats 100 --steps 400 $(FS_SETTINGS) --json $(FS_OUT)/policy_val.json
+	$(PY) -m training probe-error --policy models/gp_seed0.onnx --maps data/maps/val --boats 100 --steps 400 --driver weave $(FS_SETTINGS) --json $(FS_OUT)/weave_val.json
+	$(PY) tools/feature_table.py $(FS_OUT)/policy_val.json $(FS_OUT)/weave_val.json > $(FS_OUT)/table.md
 
 clean:
 	rm -rf runs build

@@ -6,8 +6,9 @@ companion runs it with N = 1; training runs it (or its JIT twin in
 ``training.fast_belief``, tested equal to this) with N in the hundreds.
 
 Units: metres everywhere. The belief grid has square cells of
-``cell_size_m`` (default 1 m); the paper's length-scale "3" is 3 m here,
-i.e. three belief cells. Depth is positive down.
+``cell_size_m`` (default 1 m); the length-scale is 1 m (the paper's "3.0"
+has no units; a feature study chose 1 m, see ``BeliefConfig.lengthscale_m``).
+Depth is positive down.
 
 Grid convention: cell ``(i, j)`` (row ``i`` along y, column ``j`` along x)
 has its centre at ``((j + 0.5) * cell_size_m, (i + 0.5) * cell_size_m)`` in
@@ -32,8 +33,13 @@ class BeliefConfig:
 
     cell_size_m: float = 1.0
     """Side of a belief cell in metres."""
-    lengthscale_m: float = 3.0
-    """RBF length-scale in metres (paper: 3)."""
+    lengthscale_m: float = 1.0
+    """RBF length-scale in metres. The paper gives "3.0" without units; 3 m
+    (this project's setting until 2026-12) leaves the forward gradient feature
+    near zero (the readings behind the boat and the pseudo-observations ahead
+    balance at the boat); 1 m lets the extrapolation show the slope ahead
+    (docs/training.md "The belief's features"). ``lengthscale_m: 3`` is the
+    earlier reading."""
     sigma_sbes_m: float = 0.1
     """Standard deviation of one echosounder reading in metres."""
     prior_mean_m: float = 1.5

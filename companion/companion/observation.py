@@ -81,6 +81,9 @@ BASE_FEATURES = ("range", "bearing", "surge_accel", "yaw_accel", "prev_u", "prev
 DIRECTIONS = ("forward", "backward", "left", "right")
 
 
+GRADIENT_REFERENCES = ("reading", "mean")
+
+
 def variant_spec(variant: str) -> VariantSpec:
     try:
         return VARIANTS[variant]
@@ -115,6 +118,11 @@ class ObservationConfig:
     """rad/s^2 that maps to 1.0."""
     gradient_scale: float = 1.0
     """Depth slope (m/m) that maps to 1.0."""
+    gradient_reference: str = "mean"
+    """What a belief gradient is taken against: ``reading``, the raw depth
+    reading, ``(mu(x^m) - z) / d`` (the paper's formula), or ``mean``, the
+    belief's own mean at the boat, ``(mu(x^m) - mu(x)) / d`` (both ends
+    smoothed alike)."""
     ring_radii_m: tuple[float, ...] = (4.0, 8.0)
     """Circles of the ``gp_ring`` variant's belief samples."""
     ring_directions: int = 8
@@ -136,6 +144,10 @@ class ObservationConfig:
             object.__setattr__(self, "n_frames", len(lags))
         if not self.probe_distance_m > 0:
             raise ValueError("ObservationConfig: probe_distance_m must be > 0")
+        if not self.gradient_scale > 0:
+            raise ValueError("ObservationConfig: gradient_scale must be > 0")
+        if self.gradient_reference not in GRADIENT_REFERENCES:
+            raise ValueError(f"ObservationConfig: gradient_reference must be one of {', '.join(GRADIENT_REFERENCES)}, got {self.gradient_reference!r}")
         if not self.depth_limit_m > 0:
             raise ValueError("ObservationConfig: depth_limit_m must be > 0")
         if self.spec.ring and (self.ring_directions < 1 or not self.ring_radii_m or not all(r > 0 for r in self.ring_radii_m)):
@@ -183,6 +195,8 @@ def observation_config_of(world_config: dict, depth_limit_m: float = 3.0) -> Obs
         frame_stride=int(wc.get("frame_stride", 1)),
         frame_lags=tuple(int(k) for k in wc.get("frame_lags") or ()),
         probe_distance_m=float(wc.get("probe_distance_m", 2.0)),
+        gradient_scale=float(wc.get("gradient_scale", 1.0)),
+        gradient_reference=str(wc.get("gradient_reference", "reading")),
         depth_limit_m=depth_limit_m,
     )
 
@@ -221,16 +235,25 @@ def target_range_bearing(xy: np.ndarray, heading_rad: np.ndarray, target_xy: np.
 
 
 def belief_features(
-    belief: GPBelief, xy: np.ndarray, heading_rad: np.ndarray, depth_m: np.ndarray, probe_distance_m: float, uncertainty: str | None
+    belief: GPBelief, xy: np.ndarray, heading_rad: np.ndarray, depth_m: np.ndarray, probe_distance_m: float, uncertainty: str | None, reference: str = "reading"
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """Gradients ``(mu(x^m) - z) / |x^m - x|`` (N, 4) and the uncertainty channel
-    (N, 4) or None, read from the belief at the four probe points."""
+    """Gradients ``(mu(x^m) - ref) / |x^m - x|`` (N, 4) and the uncertainty channel
+    (N, 4) or None, read from the belief at the four probe points; ``ref`` is
+    the reading ``depth_m`` or, with ``reference="mean"``, the belief's mean at ``xy``."""
     channel = {None: (), "proxy": ("confidence",), "variance": ("var",)}
     if uncertainty not in channel:
         raise ValueError(f"unknown uncertainty channel {uncertainty!r}")
+    if reference not in GRADIENT_REFERENCES:
+        raise ValueError(f"unknown gradient reference {reference!r}")
     pts = probe_points(xy, heading_rad, probe_distance_m)
+    if reference == "mean":  # the boat's own position as a fifth point, sampled with the probes
+        pts = np.concatenate([pts, np.asarray(xy, dtype=np.float64)[:, None, :]], axis=1)
     mu, *unc = belief.sample_fields(pts, ("mean",) + channel[uncertainty])
-    grads = (mu - np.asarray(depth_m, dtype=np.float64)[:, None]) / probe_distance_m
+    if reference == "mean":
+        ref, mu, unc = mu[:, 4], mu[:, :4], [u[:, :4] for u in unc]
+    else:
+        ref = np.asarray(depth_m, dtype=np.float64)
+    grads = (mu - ref[:, None]) / probe_distance_m
     if uncertainty is None:
         return grads, None
     return grads, (unc[0] if uncertainty == "proxy" else unc[0] / belief.cfg.prior_var)
@@ -298,7 +321,7 @@ def build_frame(
     if spec.gradients == "belief":
         if belief is None:
             raise ValueError(f"variant {cfg.variant!r} needs the GP belief")
-        grads, uncertainty = belief_features(belief, xy, heading_rad, depth_m, cfg.probe_distance_m, spec.uncertainty)
+        grads, uncertainty = belief_features(belief, xy, heading_rad, depth_m, cfg.probe_distance_m, spec.uncertainty, cfg.gradient_reference)
     elif spec.gradients in ("true", "external"):
         if gradients is None:
             raise ValueError(f"variant {cfg.variant!r} needs gradients (N, 4)")

@@ -18,6 +18,24 @@ class PolicyError(ValueError):
     pass
 
 
+LEGACY_WORLD_CONFIG = {"gradient_scale": 1.0, "gradient_reference": "reading", "belief": {"lengthscale_m": 3.0}}
+"""What a policy exported before a setting existed was trained with, where
+its metadata does not name it (the defaults have changed since: the belief's
+length-scale from 3 m to 1 m, the gradients' reference from the reading to
+the belief's mean; docs/training.md "The belief's features")."""
+
+
+def trained_world_config(world_config: dict) -> dict:
+    """A policy's ``asv.world_config`` with ``LEGACY_WORLD_CONFIG`` filled in where missing."""
+    wc = dict(world_config)
+    for key, value in LEGACY_WORLD_CONFIG.items():
+        if isinstance(value, dict):
+            wc[key] = {**value, **(wc.get(key) or {})}
+        else:
+            wc.setdefault(key, value)
+    return wc
+
+
 class OnnxPolicy:
     def __init__(self, path: str | Path, threads: int = 1):
         import onnxruntime as ort
@@ -37,7 +55,7 @@ class OnnxPolicy:
         self.input_name = inp.name
         self.obs_size = int(inp.shape[1]) if isinstance(inp.shape[1], int) else int(meta.get("asv.obs_size", -1))
         self.variant = meta.get("asv.variant")
-        self.world_config = json.loads(meta["asv.world_config"]) if "asv.world_config" in meta else None
+        self.world_config = trained_world_config(json.loads(meta["asv.world_config"])) if "asv.world_config" in meta else None
         self.metadata = dict(meta)
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:

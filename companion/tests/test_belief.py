@@ -43,7 +43,7 @@ def test_gp_update_matches_direct_transcription_of_the_equations():
 
 
 def test_only_cells_with_kernel_above_delta_change():
-    cfg = BeliefConfig(extrapolation=False)
+    cfg = BeliefConfig(extrapolation=False, lengthscale_m=3.0)
     b = GPBelief(cfg, (50, 50), n=1)
     x, y = 20.4, 30.6
     b.update(np.array([[x, y]]), np.array([0.5]))

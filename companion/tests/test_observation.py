@@ -39,7 +39,7 @@ def test_gp_frame_reads_gradients_and_confidence_from_the_belief():
     belief = GPBelief(bcfg, (30, 30), n=1)
     xy = np.array([[15.0, 15.0]])
     belief.update(xy, np.array([1.0]))
-    cfg = ObservationConfig(variant="gp", probe_distance_m=2.0, depth_limit_m=3.0)
+    cfg = ObservationConfig(variant="gp", probe_distance_m=2.0, depth_limit_m=3.0, gradient_reference="reading")
     f = build_frame(
         cfg,
         xy=xy,
@@ -145,7 +145,7 @@ def test_gp_ring_frame_remembers_a_shallow_bank_beside_the_boat():
     cfg = ObservationConfig(variant="gp_ring", probe_distance_m=2.0, depth_limit_m=3.0)
     assert cfg.frame_size == 15 + 2 * 2 * 8
     assert cfg.feature_names[:15] == ObservationConfig(variant="gp").feature_names
-    bcfg = BeliefConfig(extrapolation=False, prior_mean_m=1.5)
+    bcfg = BeliefConfig(extrapolation=False, prior_mean_m=1.5, lengthscale_m=3.0)  # a bank 4 m away reaches the ring
     belief = GPBelief(bcfg, (60, 60), n=1)
     bank = np.array([[15.0, 19.0]])  # 4 m to the left of a boat at (15, 15) facing east
     for _ in range(5):
@@ -195,3 +195,29 @@ def test_gp_plane_frame_carries_the_readings_slope_and_needs_the_readings():
     np.testing.assert_array_equal(frame[:15], gp)
     with pytest.raises(ValueError, match="plane"):
         build_frame(cfg, belief=belief, **kw)
+
+
+def test_mean_reference_takes_the_gradient_against_the_belief_at_the_boat_not_the_reading():
+    """(mu(x^m) - mu(x)) / d: a reading that disagrees with the belief at the boat moves
+    every ``reading`` gradient by the same amount and no ``mean`` gradient."""
+    bcfg = BeliefConfig(extrapolation=False, prior_mean_m=1.5)
+    belief = GPBelief(bcfg, (30, 30), n=1)
+    xy = np.array([[15.0, 15.0]])
+    for k in range(5):  # a short descent toward +x: deeper ahead
+        belief.update(np.array([[12.0 + k, 15.0]]), np.array([1.0 + 0.2 * k]))
+    kw = dict(xy=xy, heading_rad=np.array([0.0]), target_xy=np.array([[25.0, 15.0]]), surge_accel=np.zeros(1), yaw_accel=np.zeros(1), prev_action=np.zeros((1, 2)), belief=belief)
+    pts = probe_points(xy, np.array([0.0]), 2.0)
+    mu = belief.sample(pts, "mean")[0]
+    mu_here = belief.sample(xy[:, None, :], "mean")[0, 0]
+    frames = {}
+    for ref in ("mean", "reading"):
+        cfg = ObservationConfig(variant="gp", probe_distance_m=2.0, depth_limit_m=3.0, gradient_reference=ref)
+        names = cfg.feature_names
+        frames[ref] = [dict(zip(names, build_frame(cfg, depth_m=np.array([z]), **kw)[0])) for z in (1.0, 2.0)]
+    for k, d in enumerate(("forward", "backward", "left", "right")):
+        for v in frames["mean"]:
+            assert v[f"grad_{d}"] == pytest.approx((mu[k] - mu_here) / 2.0, abs=1e-6)
+        assert frames["reading"][0][f"grad_{d}"] - frames["reading"][1][f"grad_{d}"] == pytest.approx(0.5, abs=1e-6)
+    assert frames["mean"][0]["grad_forward"] > 0 > frames["mean"][0]["grad_backward"]  # it reads the descent
+    with pytest.raises(ValueError, match="gradient_reference"):
+        ObservationConfig(variant="gp", gradient_reference="raw")

@@ -2,14 +2,20 @@
 
 Measures env-steps/s of ``BoatVecEnv`` (N boats in numpy + numba) and of a
 gymnasium ``SyncVectorEnv`` over N single-boat envs on the same maps, random
-actions, resets included, and the process's peak resident memory.
+actions, resets included, and the process's peak resident memory -- on a
+quiet machine and again beside a CPU-bound neighbour process that the bench
+starts itself (two training runs share the cores, or a run and the tests:
+that is the condition training meets).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
 import resource
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -51,19 +57,43 @@ def time_sync_vector_env(maps: MapSet, config: dict, n: int, steps: int, rng: np
     return rate
 
 
-def run_bench(maps_dir: str, n_envs: int = 256, steps: int = 400, sync_steps: int = 40, variants=("gp", "privileged", "no_gp"), seed: int = 0, progress=print) -> dict:
+@contextlib.contextmanager
+def busy_neighbour():
+    """A CPU-bound process beside this one for the block's duration (a
+    pure-Python loop: one core, no memory traffic to speak of)."""
+    proc = subprocess.Popen([sys.executable, "-c", "while True: pass"], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        time.sleep(0.2)  # running before the timing starts
+        yield proc.pid
+    finally:
+        proc.kill()
+        proc.wait()
+
+
+def run_bench(
+    maps_dir: str, n_envs: int = 256, steps: int = 400, sync_steps: int = 40, variants=("gp", "privileged", "no_gp"), seed: int = 0, progress=print, neighbour: bool = True
+) -> dict:
+    """``neighbour``: time every variant a second time beside ``busy_neighbour``
+    (``variants.<v>.env_steps_per_s_with_neighbour``, ``env_steps_per_s_with_neighbour``)."""
     from .envs import make_vec_env
 
+    if n_envs < 1 or steps < 1 or sync_steps < 1:
+        raise ValueError(f"--n-envs, --steps and --sync-steps must be >= 1, got {n_envs}, {steps} and {sync_steps}")
     rss_before = _peak_rss_mb()
     maps = MapSet.from_dir(maps_dir, progress=True)
     rng = np.random.default_rng(seed)
-    results: dict = {"n_envs": n_envs, "maps": maps.n_maps, "maps_dir": str(maps_dir), "variants": {}}
+    results: dict = {"n_envs": n_envs, "maps": maps.n_maps, "maps_dir": str(maps_dir), "variants": {}, "neighbour_process": bool(neighbour)}
     for variant in variants:
         config = {"variant": variant, "maps_dir": str(maps_dir)}
         env = make_vec_env(n_envs, config, seed=seed, maps=maps)
         rate = time_vec_env(env, steps, rng)
         results["variants"][variant] = {"env_steps_per_s": round(rate, 1)}
-        progress(f"  {variant:>12}: {rate:12,.0f} env-steps/s  (BoatVecEnv, N={n_envs})")
+        progress(f"  {variant:>12}: {rate:12,.0f} env-steps/s  (BoatVecEnv, N={n_envs}, quiet)")
+        if neighbour:
+            with busy_neighbour():
+                loaded = time_vec_env(env, steps, rng)
+            results["variants"][variant]["env_steps_per_s_with_neighbour"] = round(loaded, 1)
+            progress(f"  {variant:>12}: {loaded:12,.0f} env-steps/s  (BoatVecEnv, N={n_envs}, beside a CPU-bound process)")
         if variant == variants[0]:
             results["peak_rss_mb_after_vec_env"] = round(_peak_rss_mb(), 1)
         env.close()
@@ -75,6 +105,7 @@ def run_bench(maps_dir: str, n_envs: int = 256, steps: int = 400, sync_steps: in
         {
             "variant": main,
             "env_steps_per_s": gp,
+            **({"env_steps_per_s_with_neighbour": results["variants"][main]["env_steps_per_s_with_neighbour"]} if neighbour else {}),
             "sync_vector_env_steps_per_s": round(sync, 1),
             "speedup_vs_sync_vector_env": round(gp / sync, 1),
             "peak_rss_mb": round(_peak_rss_mb(), 1),
@@ -86,9 +117,9 @@ def run_bench(maps_dir: str, n_envs: int = 256, steps: int = 400, sync_steps: in
         }
     )
     try:
-        import numba
+        from .fast_belief import numba_threads
 
-        results["numba_threads"] = numba.get_num_threads()
+        results["numba_threads"] = numba_threads()  # what the belief kernels use (ASV_NUMBA_THREADS)
     except ImportError:
         pass
     return results

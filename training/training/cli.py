@@ -35,7 +35,11 @@ def cmd_bench(a) -> int:
     if a.sac:
         _write_json(a.json, run_sac_bench())
         return 0
-    res = run_bench(a.maps, n_envs=a.n_envs, steps=a.steps, sync_steps=a.sync_steps, variants=tuple(a.variants.split(",")))
+    try:
+        res = run_bench(a.maps, n_envs=a.n_envs, steps=a.steps, sync_steps=a.sync_steps, variants=tuple(a.variants.split(",")), neighbour=not a.no_neighbour)
+    except ValueError as e:
+        print(f"bench: {e}", file=sys.stderr)
+        return 2
     _write_json(a.json, res)
     return 0
 
@@ -83,11 +87,27 @@ def _plane_settings(specs: list[str] | None) -> dict[str, dict]:
     return out
 
 
+def _belief_settings(specs: list[str] | None) -> dict[str, dict]:
+    """``--belief l1:lengthscale_m=1,reference=mean`` -> {"l1": {"lengthscale_m": 1.0, "reference": "mean"}}."""
+    out = {}
+    for spec in specs or []:
+        name, colon, rest = spec.partition(":")
+        if not colon or not name.strip():
+            raise ValueError(f"--belief {spec!r}: expected NAME:KEY=VALUE[,KEY=VALUE...]")
+        if name.strip() in out:
+            raise ValueError(f"--belief {spec!r}: the name {name.strip()!r} is given twice")
+        out[name.strip()] = _plane_settings([rest])[rest] if rest.strip() else {}
+    return out
+
+
 def cmd_probe_error(a) -> int:
     from .probe_error import probe_errors
 
     try:
-        res = probe_errors(a.policy, a.maps, baselines=a.baselines, boats=a.boats, steps=a.steps, seed=a.seed, config_overrides=_world_overrides(a), planes=_plane_settings(a.plane))
+        res = probe_errors(
+            a.policy, a.maps, baselines=a.baselines, boats=a.boats, steps=a.steps, seed=a.seed, config_overrides=_world_overrides(a), planes=_plane_settings(a.plane),
+            beliefs=_belief_settings(a.belief), driver=a.driver,
+        )
     except (TypeError, ValueError) as e:
         print(f"probe-error: {e}", file=sys.stderr)
         return 2
@@ -320,6 +340,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--sync-steps", type=int, default=40)
     b.add_argument("--variants", default="gp,privileged,no_gp", help="comma-separated; the first is the headline")
     b.add_argument("--json", help="write the results here")
+    b.add_argument("--no-neighbour", action="store_true", help="skip the second timing beside a CPU-bound process the bench starts")
     b.add_argument("--sac", action="store_true", help="instead: SAC gradient steps/s for 2x256, 2x128 and 2x64 networks on 2 and 1 torch threads")
     b.set_defaults(func=cmd_bench)
 
@@ -387,6 +408,13 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument("--steps", type=int, default=400)
     pe.add_argument("--seed", type=int, default=0)
     pe.add_argument("--plane", action="append", metavar="KEY=VALUE[,KEY=VALUE]", help="also compare a plane fit with these settings changed (repeatable), e.g. readings=24,lengthscale_m=4")
+    pe.add_argument(
+        "--belief",
+        action="append",
+        metavar="NAME:KEY=VALUE[,KEY=VALUE]",
+        help="also compare a shadow belief with these settings changed (repeatable): BeliefConfig fields, probe_m, reference=reading|mean; e.g. l1:lengthscale_m=1",
+    )
+    pe.add_argument("--driver", choices=["policy", "weave"], default="policy", help="who drives: the policy, or a scripted weave to the target")
     pe.add_argument("--json")
     _world_args(pe)
     pe.set_defaults(func=cmd_probe_error)

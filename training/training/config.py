@@ -115,6 +115,12 @@ class RewardConfig:
     """alpha_3, times r_depth in [0, 1]."""
     timeout_is_failure: bool = True
     """The paper gives r_fail on timeout too."""
+    timeout_ends_episode: bool = False
+    """How the learner sees a timeout. False: a time-limit truncation, so SAC
+    bootstraps through it (SB3's ``TimeLimit.truncated``) while it still gets
+    r_fail -- a -100 at a time the observation does not show. True: a
+    terminal failure like a depth break (the paper: "terminates as a
+    failure"), nothing bootstrapped. Either way its outcome is a timeout."""
     depth_break_failure: float | None = None
     """The terminal reward for a depth break or leaving the map, if not
     ``failure`` (None: ``failure``, the paper's one r_fail). A timeout keeps
@@ -149,6 +155,13 @@ class WorldConfig:
     """Steps back of each stacked frame, e.g. [0, 1, 2, 3, 10, 20]; given, it
     replaces n_frames and frame_stride (companion.observation)."""
     probe_distance_m: float = 2.0
+    gradient_scale: float = 1.0
+    """Depth slope (m/m) that maps to 1.0 in the observation's gradient inputs
+    (companion.observation; the companion reads it from the policy's metadata)."""
+    gradient_reference: str = "mean"
+    """The belief gradients' reference: ``mean``, the belief's mean at the boat
+    (chosen by the feature study: docs/training.md "The belief's features"),
+    or ``reading``, the raw reading of the paper's formula; companion.observation."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     belief: BeliefConfig = field(default_factory=BeliefConfig)
@@ -170,6 +183,10 @@ class WorldConfig:
             raise ValueError(f"variant: unknown {self.variant!r}; expected one of {sorted(VARIANTS)}")
         if self.dt_s <= 0 or self.substeps < 1 or self.max_steps < 1:
             raise ValueError("dt_s must be > 0, substeps >= 1, max_steps >= 1")
+        if not self.gradient_scale > 0:
+            raise ValueError(f"gradient_scale must be > 0, got {self.gradient_scale}")
+        if self.gradient_reference not in ("reading", "mean"):
+            raise ValueError(f"gradient_reference must be 'reading' or 'mean', got {self.gradient_reference!r}")
         if not 0 < self.goal_radius_m:
             raise ValueError("goal_radius_m must be > 0")
         if not self.mixer.slew_per_s >= 0:

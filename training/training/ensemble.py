@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-AGREE = ("dt_s", "probe_distance_m", "belief")
+AGREE = ("dt_s", "probe_distance_m", "gradient_scale", "gradient_reference", "belief")
 """World-config entries every member must share with the one whose observation
 it reads (and the task's depth limit, which scales the depth features)."""
 
@@ -34,7 +34,9 @@ def world_config_of(meta: dict, path: Path) -> dict:
 
     if "asv.world_config" not in meta:
         raise ValueError(f"{path}: no asv.world_config metadata (export it with `python -m training export`)")
-    return WorldConfig.from_any(json.loads(meta["asv.world_config"])).to_dict()
+    from companion.policy import trained_world_config
+
+    return WorldConfig.from_any(trained_world_config(json.loads(meta["asv.world_config"]))).to_dict()
 
 
 def member_columns(base: dict, member: dict) -> np.ndarray:

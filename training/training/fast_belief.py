@@ -1,13 +1,23 @@
 """JIT-compiled twin of ``companion.belief.GPBelief`` for training.
 
 Same state arrays, same arithmetic (float64 inside, float32 storage), one
-parallel loop over boats. ``tests/test_fast_belief.py`` checks it against the
+loop over boats. ``tests/test_fast_belief.py`` checks it against the
 numpy reference on random trajectories; the companion never imports this.
+
+Threads: every kernel exists twice, serial and ``parallel=True``. The serial
+one is the default: numba's parallel loops wait, spinning, for every worker
+thread at the end of each call, so when another process holds a core (two
+training runs on two cores, a test beside a run) each call loses a
+scheduler slice -- ``bench`` measured the ``gp`` world at 6.8 k env-steps/s
+with two threads beside a busy process, against 78.7 k with one. Set
+``ASV_NUMBA_THREADS`` (e.g. 2) to use the parallel kernels on an otherwise
+idle machine.
 """
 
 from __future__ import annotations
 
 import math
+import os
 
 import numba as nb
 import numpy as np
@@ -52,7 +62,6 @@ def _in_grid(px, py, h, w, cs):
     return math.isfinite(px) and math.isfinite(py) and px >= 0.0 and px < w * cs and py >= 0.0 and py < h * cs
 
 
-@nb.njit(parallel=True, cache=True)
 def _update(mean, var, conf, num, observed, den, cell_kernel, prev_xy, prev_z, has_prev, hist_xy, hist_z, hist_len, xy, z, params, extrapolate):
     cs, lengthscale, delta, sigma, step_m, alpha, min_move, baseline = params[0], params[1], params[2], params[3], params[4], params[5], params[6], params[7]
     depth = hist_z.shape[1]
@@ -122,7 +131,6 @@ def _update(mean, var, conf, num, observed, den, cell_kernel, prev_xy, prev_z, h
             hist_len[b] = min(hist_len[b] + 1, depth)
 
 
-@nb.njit(parallel=True, cache=True)
 def _bilinear(grids, xy, cs, outside_value, out):
     n, h, w = grids.shape
     kpts = xy.shape[1]
@@ -149,8 +157,39 @@ def _bilinear(grids, xy, cs, outside_value, out):
             )
 
 
+_SERIAL = {"update": nb.njit(cache=True)(_update), "bilinear": nb.njit(cache=True)(_bilinear)}
+# Not cached: numba's on-disk cache is keyed by the Python function, which the serial twin already uses.
+_PARALLEL = {"update": nb.njit(parallel=True)(_update), "bilinear": nb.njit(parallel=True)(_bilinear)}
+
+
+def numba_threads() -> int:
+    """Threads the kernels use: ``ASV_NUMBA_THREADS`` (default 1), at most numba's pool."""
+    raw = os.environ.get("ASV_NUMBA_THREADS", "1")
+    try:
+        want = int(raw)
+    except ValueError:
+        raise ValueError(f"ASV_NUMBA_THREADS must be a whole number >= 1, got {raw!r}") from None
+    if want < 1:
+        raise ValueError(f"ASV_NUMBA_THREADS must be >= 1, got {want}")
+    return min(want, nb.config.NUMBA_NUM_THREADS)
+
+
+def kernels(threads: int | None = None) -> dict:
+    """The serial kernels for one thread, else the parallel ones with numba's pool set to ``threads``."""
+    threads = numba_threads() if threads is None else int(threads)
+    if threads <= 1:
+        return _SERIAL
+    nb.set_num_threads(min(threads, nb.config.NUMBA_NUM_THREADS))
+    return _PARALLEL
+
+
 class FastGPBelief(GPBelief):
     """``GPBelief`` with its update and interpolation compiled by numba."""
+
+    def __init__(self, *args, threads: int | None = None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._kernels = kernels(threads)
+        self.threads = 1 if self._kernels is _SERIAL else nb.get_num_threads()
 
     def update(self, xy: np.ndarray, z: np.ndarray) -> None:
         c = self.cfg
@@ -166,7 +205,7 @@ class FastGPBelief(GPBelief):
                 c.extrapolation_baseline_m,
             ]
         )
-        _update(
+        self._kernels["update"](
             self.mean,
             self.var,
             self.confidence,
@@ -191,7 +230,7 @@ class FastGPBelief(GPBelief):
         outside_value = {"mean": self.cfg.prior_mean_m, "var": self.cfg.prior_var, "confidence": 0.0}[field]
         xy = np.ascontiguousarray(xy, dtype=np.float64)
         out = np.empty(xy.shape[:2], dtype=np.float64)
-        _bilinear(arr, xy, float(self.cfg.cell_size_m), float(outside_value), out)
+        self._kernels["bilinear"](arr, xy, float(self.cfg.cell_size_m), float(outside_value), out)
         return out
 
     def sample_fields(self, xy: np.ndarray, fields: tuple[str, ...]) -> list[np.ndarray]:

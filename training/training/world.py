@@ -105,6 +105,8 @@ class BoatWorld:
             frame_stride=cfg.frame_stride,
             frame_lags=cfg.frame_lags,
             probe_distance_m=cfg.probe_distance_m,
+            gradient_scale=cfg.gradient_scale,
+            gradient_reference=cfg.gradient_reference,
             depth_limit_m=cfg.task.depth_limit_m,
             range_scale_m=max(self.maps.extent_m),
         )
@@ -286,11 +288,13 @@ class BoatWorld:
         return self.obs
 
     # --------------------------------------------------------------- step
-    def true_gradients(self, xy: np.ndarray) -> np.ndarray:
-        """(N, 4) true depth slopes toward the four probes (the privileged signal)."""
-        pts = probe_points(xy, self.state.psi, self.obs_cfg.probe_distance_m)
+    def true_gradients(self, xy: np.ndarray, probe_distance_m: float | None = None) -> np.ndarray:
+        """(N, 4) true depth slopes toward the four probes (the privileged signal),
+        at the observation's probe distance unless another is given."""
+        d = self.obs_cfg.probe_distance_m if probe_distance_m is None else float(probe_distance_m)
+        pts = probe_points(xy, self.state.psi, d)
         here = self.maps.depth_at(self.map_index, xy)
-        return (self.maps.depth_at(self.map_index, pts) - here[:, None]) / self.obs_cfg.probe_distance_m
+        return (self.maps.depth_at(self.map_index, pts) - here[:, None]) / d
 
     def _lstm_gradients(self, surge_accel: np.ndarray, yaw_accel: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
         """Step the frozen LSTM; only the boats in ``mask`` (all if None) keep the new state."""
@@ -423,6 +427,8 @@ class BoatWorld:
         terminated = outcome != RUNNING
         truncated = ~terminated & (t >= cfg.max_steps)
         outcome[truncated] = TIMEOUT
+        if cfg.reward.timeout_ends_episode:  # a terminal failure, not a time limit to bootstrap through
+            terminated, truncated = terminated | truncated, np.zeros_like(truncated)
         reward = shaped
         reward = np.where(outcome == SUCCESS, rw.success, reward)
         broke = (outcome == DEPTH_BREAK) | (outcome == LEFT_MAP)
