@@ -25,3 +25,4 @@ eval_episodes: 200
 checkpoint_every_steps: 250000
 test_maps_dir: data/maps/test
 test_episodes: 1000
+torch_threads: 1
