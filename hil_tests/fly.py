@@ -83,6 +83,7 @@ def main(argv=None) -> int:
     heading_rad = math.radians(90.0 - a.heading)  # compass degrees -> map angle (x east, y north)
     faults = Faults(latency_s=a.latency, jitter_s=a.jitter, sbes_noise_m=a.sbes_noise, sbes_dropout=a.sbes_dropout, current_xy=tuple(a.current))
     t0 = time.monotonic()
+    before = set(Path(mission.log_dir).glob("*/summary.json"))  # earlier runs: never this flight's result
     with tempfile.TemporaryDirectory(prefix="asv-fly-") as work:
         with Sitl(Path(work), lockstep=True) as fw:
             world = LockstepWorld(fw, lake, 0, mission.frame, (x, y), heading_rad, device, target_xy=mission.target_xy, goal_radius_m=mission.goal_radius_m, faults=faults, seed=a.seed)
@@ -94,9 +95,11 @@ def main(argv=None) -> int:
                 proc.wait()
             finally:
                 world.close()
-    runs = sorted(Path(mission.log_dir).glob("*/summary.json"), key=lambda f: f.stat().st_mtime)
+    runs = sorted(set(Path(mission.log_dir).glob("*/summary.json")) - before, key=lambda f: f.stat().st_mtime)
     if not runs:
-        return fail("the companion wrote no run (see its output above)")
+        # nothing flown: a mission the companion refused (2) is bad input, anything else a failed flight
+        print(f"fly: the companion exited {proc.returncode} and wrote no run for this flight (see its output above)", file=sys.stderr)
+        return 2 if proc.returncode == 2 else 1
     run_dir = runs[-1].parent
     summary = json.loads(runs[-1].read_text())
     end = world.track[-1] if world.track else (0.0, x, y)
@@ -112,7 +115,7 @@ def main(argv=None) -> int:
     for name in ("summary.json", "report.png", "mission.tlog", "samples.csv", "events.log"):
         if (run_dir / name).exists():
             print(f"                {run_dir / name}")
-    return 0 if summary["outcome"] == "success" else 1
+    return 0 if summary["outcome"] == "success" and proc.returncode == 0 else 1
 
 
 if __name__ == "__main__":

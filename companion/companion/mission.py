@@ -321,6 +321,10 @@ def load_mission(path: str | Path) -> Mission:
         problems += policy_problems(policy)
         if not problems:
             belief = trained_belief(policy, {k: float(v) for k, v in braw.items() if k in BELIEF_KEYS})
+    if prior is not None:
+        from .priormap import prior_map_problems
+
+        problems += prior_map_problems(prior, frame, belief.cell_size_m if belief is not None and not problems else None, target, shallow)
 
     if problems:
         raise MissionError(str(path), problems)

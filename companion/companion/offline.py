@@ -13,7 +13,8 @@ import numpy as np
 
 from .belief import BeliefConfig, GPBelief
 from .escape import EscapeConfig
-from .pilot import Pilot
+from .pilot import Pilot, PilotInputs
+from .priormap import load_prior_map
 from .policy import OnnxPolicy
 from .runlog import read_samples
 
@@ -25,12 +26,6 @@ def _settings(run_dir: Path) -> dict:
     return json.loads(p.read_text())
 
 
-def _reading(r: dict):
-    if r["depth_fresh"] != "1":
-        return None
-    return (float(r["reading_x_m"]), float(r["reading_y_m"]), float(r["depth_m"]))
-
-
 def replay(run_dir: str | Path, policy: str | Path | None = None) -> dict:
     """Re-run belief and policy on the logged samples; compare with the logged actions."""
     run_dir = Path(run_dir)
@@ -38,8 +33,8 @@ def replay(run_dir: str | Path, policy: str | Path | None = None) -> dict:
     pol = OnnxPolicy(policy or run_dir / "policy.onnx")
     prior = None
     if st.get("prior_map"):
-        with np.load(run_dir / st["prior_map"]) as f:
-            prior = (np.asarray(f["depth"], dtype=np.float64), float(f["resolution_m"]))
+        p = load_prior_map(run_dir / st["prior_map"])
+        prior = (p.depth, p.resolution_m)
     escape = EscapeConfig(**st["escape"]) if st.get("escape") else None  # runs logged before 2026-12-17 had none
     pilot = Pilot(pol, BeliefConfig(**st["belief"]), tuple(st["area_m"]), st["depth_limit_m"], tuple(st["target_xy"]), prior, escape)
     rows = read_samples(run_dir)
@@ -50,7 +45,7 @@ def replay(run_dir: str | Path, policy: str | Path | None = None) -> dict:
     with open(out, "w") as f:
         f.write("seq,logged_u,logged_w,replayed_u,replayed_w\n")
         for r in rows:
-            step = pilot.step(int(r["time_us"]), (float(r["x_m"]), float(r["y_m"])), float(r["speed_mps"]), _course(r), _reading(r))
+            step = pilot.step_on(PilotInputs.from_row(r))
             logged = np.array([float(r["action_u"]), float(r["action_w"])])
             pilot.commit(logged)  # the boat acted on what was sent
             if logged.any():  # rows with a stop have no command
@@ -115,11 +110,6 @@ def gnss_noise(run_dir: str | Path) -> dict:
     }
 
 
-def _course(r: dict) -> float:
-    """The course the pilot saw: rebuilt from the logged heading (heading = 90 deg - course)."""
-    return 90.0 - math.degrees(float(r["heading_rad"]))
-
-
 def survey(run_dir: str | Path, out: str | Path, min_confidence: float = 0.05) -> dict:
     """The bathymetry the boat built, as a map file (mean where confidence >= min_confidence, else NaN)."""
     run_dir, out = Path(run_dir), Path(out)
@@ -130,7 +120,7 @@ def survey(run_dir: str | Path, out: str | Path, min_confidence: float = 0.05) -
     belief = GPBelief(cfg, (int(math.ceil(h / cs)), int(math.ceil(w / cs))), n=1)
     readings = 0
     for r in read_samples(run_dir):
-        rd = _reading(r)
+        rd = PilotInputs.from_row(r).reading
         if rd is not None and math.isfinite(rd[0]):
             belief.update(np.array([rd[:2]]), np.array([rd[2]]))
             readings += 1

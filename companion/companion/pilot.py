@@ -74,6 +74,43 @@ def usable_compass(sample, source: str = "auto") -> float | None:
     return h
 
 
+@dataclass(frozen=True)
+class PilotInputs:
+    """What one sample gives the pilot, built in one place for the boat
+    (``from_sample``, in ``companion run``) and for a logged run
+    (``from_row``, in ``companion replay``), so a replay feeds the pilot what
+    the boat fed it -- the compass included."""
+
+    time_us: int
+    xy: tuple[float, float]
+    speed_mps: float
+    course_deg: float
+    reading: tuple[float, float, float] | None
+    """(x, y, depth) of a fresh echosounder reading, or None."""
+    compass_deg: float | None
+    """The usable compass heading (``usable_compass``), or None."""
+
+    @classmethod
+    def from_sample(cls, sample, xy: tuple[float, float], reading, heading_source: str) -> "PilotInputs":
+        return cls(int(sample.time_us), (float(xy[0]), float(xy[1])), float(sample.speed_mps), float(sample.course_deg), reading, usable_compass(sample, heading_source))
+
+    @classmethod
+    def from_row(cls, r: dict) -> "PilotInputs":
+        """From a ``samples.csv`` row. Runs logged before the course and the compass
+        had columns: the course from the pilot's logged heading, no compass."""
+        course = r.get("course_deg") or ""
+        course_deg = float(course) if course else 90.0 - math.degrees(float(r["heading_rad"]))
+        compass = float(r.get("compass_deg") or "nan")
+        reading = None
+        if r["depth_fresh"] == "1":
+            reading = (float(r["reading_x_m"]), float(r["reading_y_m"]), float(r["depth_m"]))
+        return cls(int(r["time_us"]), (float(r["x_m"]), float(r["y_m"])), float(r["speed_mps"]), course_deg, reading, compass if math.isfinite(compass) else None)
+
+    def row(self) -> dict:
+        """The ``samples.csv`` columns ``from_row`` reads back (with the sample's own)."""
+        return {"course_deg": repr(self.course_deg), "compass_deg": repr(float("nan") if self.compass_deg is None else self.compass_deg)}
+
+
 @dataclass
 class PilotStep:
     obs: np.ndarray  # (obs_size,) float32
@@ -134,6 +171,10 @@ class Pilot:
         with np.errstate(invalid="ignore"):
             cells = np.nanmean(d.reshape(h, k, w, k), axis=(1, 3)) if np.isfinite(d).any() else np.full((h, w), np.nan)
         b.mean[0] = np.where(np.isfinite(cells), cells, b.cfg.prior_mean_m).astype(np.float32)
+
+    def step_on(self, inputs: PilotInputs) -> PilotStep:
+        """``step`` on one sample's ``PilotInputs``."""
+        return self.step(inputs.time_us, inputs.xy, inputs.speed_mps, inputs.course_deg, inputs.reading, inputs.compass_deg)
 
     def step(
         self, time_us: int, xy: tuple[float, float], speed_mps: float, course_deg: float, reading: tuple[float, float, float] | None, compass_deg: float | None = None

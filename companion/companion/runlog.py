@@ -27,6 +27,7 @@ BASE_COLUMNS = [
     "heading_source",
     "compass_deg",
     "speed_mps",
+    "course_deg",
     "fix_type",
     "fix_time_us",
     "depth_m",
@@ -36,6 +37,7 @@ BASE_COLUMNS = [
     "failsafe",
     "action_u",
     "action_w",
+    "escaping",
     "compute_ms",
     "fw_command_latency_ms",
 ]

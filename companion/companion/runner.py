@@ -20,7 +20,8 @@ import numpy as np
 
 from .link import Link, LinkLost, open_transport
 from .mission import Mission
-from .pilot import Pilot, usable_compass
+from .pilot import Pilot, PilotInputs
+from .priormap import load_prior_map
 from .policy import OnnxPolicy
 from .runlog import RunLog, plot_report
 from .supervisor import Stop, Supervisor
@@ -37,8 +38,8 @@ class MissionRun:
         self.m = mission
         prior = None
         if mission.prior_map is not None:
-            with np.load(mission.prior_map) as f:
-                prior = (np.asarray(f["depth"], dtype=np.float64), float(f["resolution_m"]))
+            p = load_prior_map(mission.prior_map)  # checked by load_mission already
+            prior = (p.depth, p.resolution_m)
         self.pilot = Pilot(OnnxPolicy(mission.policy), mission.belief, mission.area_m, mission.depth_limit_m, mission.target_xy, prior, mission.escape)
         self.dt_s = self.pilot.dt_s
         self.obs_cfg = self.pilot.obs_cfg
@@ -213,8 +214,9 @@ class MissionRun:
             self.path_m += math.hypot(x - self.last_xy[0], y - self.last_xy[1])
         if s.fix_type >= 2:
             self.last_xy = (x, y)
-        compass = usable_compass(s, m.heading_source)
-        step = self.pilot.step(int(s.time_us), (x, y), float(s.speed_mps), float(s.course_deg), reading, compass)
+        inputs = PilotInputs.from_sample(s, (x, y), reading, m.heading_source)
+        compass = inputs.compass_deg
+        step = self.pilot.step_on(inputs)
         obs = step.obs
         if step.escape_started:
             e = m.escape
@@ -243,8 +245,8 @@ class MissionRun:
                 "y_m": f"{y:.6f}",
                 "heading_rad": repr(step.heading_rad),
                 "heading_source": step.heading_source,
-                "compass_deg": repr(float("nan") if compass is None else compass),
                 "speed_mps": repr(float(s.speed_mps)),
+                **inputs.row(),
                 "fix_type": s.fix_type,
                 "fix_time_us": s.fix_time_us,
                 "depth_m": repr(float(s.depth_m)),

@@ -133,3 +133,43 @@ def test_the_escape_is_on_by_default_and_a_mission_can_tune_or_turn_it_off(tmp_p
     assert any(p.startswith("escape.move_m: must be >= 0") for p in bad)
     assert any("angle_deg" in p for p in problems(tmp_path, GOOD + "escape: {angle_deg: 200}\n"))
     assert any(p.startswith("escape: expected a mapping") for p in problems(tmp_path, GOOD + "escape: 30\n"))
+
+
+def _prior(tmp_path, name="prior.npz", **arrays):
+    import numpy as np
+
+    base = {"depth": np.full((50, 50), 1.5, np.float32), "resolution_m": np.float64(1.0), "origin_lat": np.float64(46.0), "origin_lon": np.float64(11.0)}
+    base.update(arrays)
+    np.savez(tmp_path / name, **{k: v for k, v in base.items() if v is not None})
+    return tmp_path / name
+
+
+def test_a_prior_map_the_run_could_not_use_is_refused_by_check_naming_what_is_wrong(tmp_path, policy_file, capsys):
+    """Each of these passed `check` and then aborted the run (or flew to a target on land)."""
+    import numpy as np
+
+    garbled = tmp_path / "garbled.npz"
+    garbled.write_bytes(b"\xab\x00not a zip archive at all")
+    land = np.full((50, 50), 1.5, np.float32)
+    land[18:23, 28:33] = np.nan
+    land[20, 30] = -0.5  # the target's cell is land
+    cases = {
+        garbled: "not a readable .npz",
+        _prior(tmp_path, "keys.npz", depth=None, bathymetry=np.zeros((3, 3))): "no depth",
+        _prior(tmp_path, "res03.npz", resolution_m=np.float64(0.3)): "must divide the belief's cell",
+        _prior(tmp_path, "resneg.npz", resolution_m=np.float64(-1.0)): "resolution_m must be one number > 0",
+        _prior(tmp_path, "flat.npz", depth=np.zeros(5)): "2-D array",
+        _prior(tmp_path, "elsewhere.npz", origin_lat=np.float64(46.001)): "from the mission's origin",
+        _prior(tmp_path, "land.npz", depth=land): "target: (30.0, 20.0) m is on land in the prior map",
+    }
+    for path, expected in cases.items():
+        text = GOOD + f"prior_map: {path.name}\n"
+        found = problems(tmp_path, text)
+        assert any(expected in p for p in found), (path.name, found)
+        assert companion(["check", str(write(tmp_path, text))]) == 2
+        err = capsys.readouterr().err
+        assert expected.split(":")[0] in err and "Traceback" not in err
+    ok = _prior(tmp_path, "ok.npz", resolution_m=np.float64(0.5), depth=np.full((100, 100), 1.4, np.float32))
+    assert load_mission(write(tmp_path, GOOD + f"prior_map: {ok.name}\n")).prior_map == ok
+    no_origin = _prior(tmp_path, "no_origin.npz", origin_lat=None, origin_lon=None)  # an imported survey may carry none
+    assert load_mission(write(tmp_path, GOOD + f"prior_map: {no_origin.name}\n")).prior_map == no_origin

@@ -1,3 +1,4 @@
+import pytest
 import numpy as np
 
 from training.bench import run_bench
@@ -38,3 +39,22 @@ def test_sac_gradient_rate_is_measured_and_threads_are_restored():
     before = torch.get_num_threads()
     rate = sac_gradient_rate([16, 16], threads=1, batch_size=32, obs_size=8, steps=20)
     assert rate > 0 and torch.get_num_threads() == before
+
+
+
+def test_bench_times_the_world_again_beside_a_busy_neighbour_and_stops_it(lake_dir):
+    import os
+
+    from training.bench import busy_neighbour
+
+    with busy_neighbour() as pid:
+        with open(f"/proc/{pid}/stat") as f:
+            assert f.read().split()[2] in "RS"  # alive: running (or between slices)
+    assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] in "ZX"
+    res = run_bench(str(lake_dir), n_envs=16, steps=10, sync_steps=3, variants=("gp",), progress=lambda *_: None)
+    assert res["neighbour_process"] is True
+    assert res["env_steps_per_s_with_neighbour"] == res["variants"]["gp"]["env_steps_per_s_with_neighbour"] > 0
+    quiet = run_bench(str(lake_dir), n_envs=16, steps=10, sync_steps=3, variants=("gp",), progress=lambda *_: None, neighbour=False)
+    assert quiet["neighbour_process"] is False and "env_steps_per_s_with_neighbour" not in quiet
+    with pytest.raises(ValueError, match="--n-envs"):
+        run_bench(str(lake_dir), n_envs=0, steps=10, variants=("gp",), progress=lambda *_: None)

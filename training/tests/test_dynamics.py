@@ -59,3 +59,29 @@ def test_heading_north_moves_north_and_current_drifts_the_boat():
 def test_reverse_thrust_is_weaker_than_forward():
     f = thrust_newtons(np.array([1.0, -1.0, 0.5]), P)
     assert f[0] == P.thrust_forward_max_n and f[1] == -P.thrust_reverse_max_n and f[2] == 0.5 * P.thrust_forward_max_n
+
+
+@pytest.mark.parametrize("with_current", [False, True])
+def test_numba_kernel_and_numpy_path_step_boats_identically(with_current, monkeypatch):
+    """The world's many boats take the kernel, the HIL world's one boat numpy: bit for bit the same model."""
+    import training.dynamics as dyn
+
+    rng = np.random.default_rng(4)
+    n, steps = 64, 100
+    left, right = rng.uniform(-20, 30, (steps, n)), rng.uniform(-20, 30, (steps, n))
+    current = rng.uniform(-0.1, 0.1, (n, 2)) if with_current else None
+
+    def fly(kernel):
+        if not kernel:
+            monkeypatch.setattr(dyn, "_substep_kernel", None)
+        s = BoatState(n)
+        s.psi[:] = np.linspace(-3, 3, n)
+        u_before = s.u
+        for k in range(steps):
+            substep(s, left[k], right[k], 0.05, P, current)
+        monkeypatch.undo()
+        assert s.u is not u_before and not u_before.any()  # new arrays: a caller's old velocities stay (accelerations)
+        return np.array([getattr(s, f) for f in s.FIELDS])
+
+    assert dyn._substep_kernel is not None
+    np.testing.assert_array_equal(fly(True), fly(False))

@@ -118,3 +118,16 @@ def test_unknown_config_key_is_refused_with_its_name():
         make_env({"varaint": "gp"})
     with pytest.raises(ValueError, match="config.randomization: unknown key 'latency'"):
         make_env({"randomization": {"latency": 0.1}})
+
+
+def test_a_timeout_can_end_the_episode_as_a_failure_sac_does_not_bootstrap(strip_maps):
+    """reward.timeout_ends_episode: the paper's terminal r_fail; SB3 reads no TimeLimit.truncated,
+    so its replay buffer stores done = 1 and the target has no bootstrap term."""
+    env = make_vec_env(4, {"max_steps": 6, "reward": {"timeout_ends_episode": True}}, seed=0, maps=strip_maps)
+    env.reset()
+    for k in range(6):
+        _, rewards, dones, infos = env.step(np.zeros((4, 2)))
+    assert dones.all()
+    assert not any(i["TimeLimit.truncated"] for i in infos)
+    assert (rewards == -100.0).all()
+    assert all(i["outcome"] == "timeout" and not i["is_success"] and not i["depth_break"] for i in infos)

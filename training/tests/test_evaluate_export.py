@@ -248,6 +248,50 @@ def test_probe_error_compares_plane_settings_on_the_same_readings(tiny_model, tm
     assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--plane", "readings"]) == 2
 
 
+def test_probe_error_compares_belief_settings_on_the_same_readings(tiny_model, tmp_path, lake_dir):
+    """A setting with nothing changed reproduces the world's own belief row; the world
+    (exported now) takes its gradients against the belief's mean, so ``reference=reading``
+    differs; a probe distance of its own is scored against the truth at that distance;
+    the weave driver drives without the policy; bad settings are refused, named."""
+    import json
+
+    from training.cli import main
+    from training.probe_error import probe_errors
+
+    out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
+    beliefs = {"same": {}, "raw": {"reference": "reading"}, "l3": {"lengthscale_m": 3.0}, "far": {"probe_m": 3.0}}
+    res = probe_errors(str(out), str(lake_dir), baselines=(0.0,), boats=8, steps=60, beliefs=beliefs)
+    world = res["by_baseline"]["world"]
+    strip = lambda e: {k: v for k, v in e.items() if k != "settings"}  # noqa: E731
+    assert strip(res["by_setting"]["same"]) == world
+    for name in ("raw", "l3", "far"):
+        assert strip(res["by_setting"][name]) != world and res["by_setting"][name]["settings"] == beliefs[name]
+    assert all(-1 <= res["by_setting"]["l3"][f"corr_{d}"] <= 1 for d in ("forward", "left"))
+    assert "slope_forward" in world and world["std_forward"] > 0
+    assert res["by_setting"]["far"]["samples"] <= world["samples"]
+    weave = probe_errors(str(out), str(lake_dir), baselines=(0.0,), boats=8, steps=60, driver="weave")
+    assert weave["driver"] == "weave" and weave["by_baseline"]["world"]["samples"] > 50 and weave["by_baseline"]["world"] != world
+    j = tmp_path / "probe.json"
+    assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--belief", "l1:lengthscale_m=1,reference=reading", "--json", str(j)]) == 0
+    assert json.loads(j.read_text())["by_setting"]["l1"]["settings"] == {"lengthscale_m": 1, "reference": "reading"}
+    for bad in ("l1", "x:lengthscale=1", "x:reference=raw", "x:probe_m=0", "world:lengthscale_m=1"):
+        assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "5", "--belief", bad]) == 2, bad
+    assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "0", "--steps", "5"]) == 2
+
+
+def test_policies_exported_before_the_belief_change_keep_their_length_scale_and_reference():
+    """The shipped networks were trained at 3 m and against the reading; their metadata
+    names the length-scale but not the reference, which the loader fills in."""
+    from pathlib import Path
+
+    from companion.observation import observation_config_of
+    from companion.policy import OnnxPolicy
+
+    pol = OnnxPolicy(Path(__file__).resolve().parents[2] / "models" / "gp_seed0.onnx")
+    assert pol.world_config["belief"]["lengthscale_m"] == 3.0
+    assert pol.world_config["gradient_reference"] == "reading" and observation_config_of(pol.world_config).gradient_reference == "reading"
+
+
 def test_break_anatomy_accounts_for_every_stay_in_the_margin(tiny_model, tmp_path, lake_dir):
     """With the margin as wide as the limit every decision is inside it: nothing
     recovers, every break starts inside, every ended episode is a stay that

@@ -174,3 +174,44 @@ def test_parallel_runs_fill_one_geodesic_cache_without_tripping_each_other(tmp_p
     assert results == ["ok"] * 4
     assert len(list((d / ".cache").glob("geodesic_*.npz"))) == 1 and not list((d / ".cache").glob(".tmp_*"))
     MapSet.from_dir(d)  # and the cache reads back
+
+
+def test_bilinear_lookup_kernel_equals_the_numpy_reference():
+    from training.mapset import bilinear_stack, bilinear_stack_numpy
+
+    rng = np.random.default_rng(2)
+    grids = rng.uniform(-1, 5, (5, 30, 40)).astype(np.float32)
+    for shape in ((64, 2), (64, 4, 2), (1, 2)):
+        xy = rng.uniform(-3, 45, shape)  # some points off the grid
+        index = rng.integers(0, 5, shape[0])
+        for outside in (-1.0, None):
+            got, want = bilinear_stack(grids, index, xy, 1.0, outside), bilinear_stack_numpy(grids, index, xy, 1.0, outside)
+            assert got.shape == want.shape == shape[:-1]
+            np.testing.assert_array_equal(got, want)
+
+
+def test_import_survey_reads_a_map_that_companion_survey_wrote(tmp_path):
+    """docs/field.md: `import-survey` takes `companion survey`'s maps (it read them as
+    text and failed on the first byte); the known cells come back, in the same place."""
+    depth = np.full((20, 30), np.nan, np.float32)
+    depth[5:15, 4:26] = np.linspace(1.0, 2.5, 22, dtype=np.float32)[None, :]  # a slope toward +x
+    DepthMap(depth=depth, resolution_m=1.0, name="surveyed", origin_lat=46.0, origin_lon=11.0).save(tmp_path / "survey.npz")
+    m = import_survey(tmp_path / "survey.npz", resolution_m=0.5, margin_m=0.0)
+    assert m.resolution_m == 0.5 and np.isfinite(m.depth).sum() > 500
+    assert m.origin_lat == pytest.approx(46.0 + 5.5 / 111_132, abs=2e-7)  # the first known cell's centre, north of the corner
+    known = m.depth[np.isfinite(m.depth)]
+    assert known.min() == pytest.approx(1.0, abs=0.05) and known.max() == pytest.approx(2.5, abs=0.05)
+    assert cli(["import-survey", str(tmp_path / "survey.npz"), "--out", str(tmp_path / "again.npz"), "--resolution", "0.5"]) == 0
+    DepthMap(depth=depth, resolution_m=1.0, name="no corner").save(tmp_path / "local.npz")
+    assert import_survey(tmp_path / "local.npz", resolution_m=1.0, margin_m=0.0).origin_lat is None
+
+
+def test_import_survey_refuses_a_stray_point_that_would_need_an_endless_grid(tmp_path):
+    p = tmp_path / "stray.csv"
+    p.write_text("x,y,depth\n1,2,3\n4,5,6\n7,1,2\n1e308,5,2\n")
+    with pytest.raises(SurveyError, match="too large a grid"):
+        import_survey(p)
+    assert cli(["import-survey", str(p), "--out", str(tmp_path / "o.npz")]) == 2
+    assert not (tmp_path / "o.npz").exists()
+    with pytest.raises(SurveyError, match="--resolution"):
+        import_survey(p, resolution_m=float("nan"))

@@ -364,7 +364,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=cmd_gp_vs_exact)
 
     i = sub.add_parser("import-survey", help="an xyz survey CSV (x,y,depth or lat,lon,depth) -> a .npz map + PNG")
-    i.add_argument("csv")
+    i.add_argument("csv", help="an x,y,depth or lat,lon,depth CSV, or a map (.npz) made by `companion survey`")
     i.add_argument("--out", required=True, help="the .npz to write")
     i.add_argument("--resolution", type=float, default=0.1, help="cell size in metres (default 0.1)")
     i.add_argument("--margin", type=float, default=2.0, help="metres of border around the survey")
@@ -435,7 +435,7 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--out", required=True)
     x.set_defaults(func=cmd_export)
 
-    cp = sub.add_parser("compare", help="policies on the same episodes (evaluate --paired): paired differences, 95 % intervals, McNemar's test")
+    cp = sub.add_parser("compare", help="policies on the same episodes (evaluate --paired): paired differences, 95 %% intervals, McNemar's test")
     cp.add_argument("evaluations", nargs="+", help="evaluate --json outputs (or their .episodes.csv); the first is the reference")
     cp.add_argument("--json", help="the comparison here")
     cp.add_argument("--md", help="the Markdown table here")

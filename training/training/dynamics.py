@@ -92,6 +92,15 @@ def substep(
     frame)."""
     p = params
     lag = 1.0 - np.exp(-dt / p.thruster_time_constant_s)
+    if _substep_kernel is not None and s.n >= KERNEL_MIN_BOATS:
+        cur = np.zeros((0, 2)) if current_xy is None else np.ascontiguousarray(current_xy, dtype=np.float64)
+        out = np.empty((6, s.n))  # x, y, psi, u, v, r: new arrays, as the numpy path makes (callers keep the old ones)
+        consts = np.array([dt, lag, p.thruster_spacing_m, p.m11, p.m22, p.m33, p.damping_surge_lin, p.damping_surge_quad, p.damping_sway_lin, p.damping_sway_quad, p.damping_yaw_lin, p.damping_yaw_quad])
+        cmd_l = np.ascontiguousarray(np.broadcast_to(np.asarray(cmd_left_n, dtype=np.float64), (s.n,)))
+        cmd_r = np.ascontiguousarray(np.broadcast_to(np.asarray(cmd_right_n, dtype=np.float64), (s.n,)))
+        _substep_kernel(s.x, s.y, s.psi, s.u, s.v, s.r, s.thrust_left, s.thrust_right, cmd_l, cmd_r, cur, consts, out)
+        s.x, s.y, s.psi, s.u, s.v, s.r = out
+        return
     s.thrust_left += (cmd_left_n - s.thrust_left) * lag
     s.thrust_right += (cmd_right_n - s.thrust_right) * lag
     force_x = s.thrust_left + s.thrust_right
@@ -113,3 +122,47 @@ def substep(
         vy = vy + current_xy[:, 1]
     s.x = s.x + vx * dt
     s.y = s.y + vy * dt
+
+
+KERNEL_MIN_BOATS = 8
+"""From this many boats ``substep`` runs the numba kernel (the numpy path's
+two dozen array operations cost more than the arithmetic); below it, numpy.
+Both do the same arithmetic in the same order (tests/test_dynamics.py)."""
+
+
+def _substep_py(x, y, psi, u, v, r, tl, tr, cmd_l, cmd_r, cur, consts, out):
+    dt, lag, spacing, m11, m22, m33, du_l, du_q, dv_l, dv_q, dr_l, dr_q = consts
+    has_cur = cur.shape[0] > 0
+    for b in range(x.shape[0]):
+        tl[b] += (cmd_l[b] - tl[b]) * lag
+        tr[b] += (cmd_r[b] - tr[b]) * lag
+        force_x = tl[b] + tr[b]
+        moment_z = (tr[b] - tl[b]) * (spacing / 2.0)
+        ub, vb, rb = u[b], v[b], r[b]
+        d_u = du_l + du_q * abs(ub)
+        d_v = dv_l + dv_q * abs(vb)
+        d_r = dr_l + dr_q * abs(rb)
+        u_new = (m11 * ub + dt * (force_x + m22 * vb * rb)) / (m11 + dt * d_u)
+        v_new = (m22 * vb + dt * (-m11 * ub * rb)) / (m22 + dt * d_v)
+        r_new = (m33 * rb + dt * (moment_z - (m22 - m11) * ub * vb)) / (m33 + dt * d_r)
+        p_new = (psi[b] + r_new * dt + np.pi) % (2 * np.pi) - np.pi
+        c, sn = np.cos(p_new), np.sin(p_new)
+        vx = u_new * c - v_new * sn
+        vy = u_new * sn + v_new * c
+        if has_cur:
+            vx = vx + cur[b, 0]
+            vy = vy + cur[b, 1]
+        out[0, b] = x[b] + vx * dt
+        out[1, b] = y[b] + vy * dt
+        out[2, b] = p_new
+        out[3, b] = u_new
+        out[4, b] = v_new
+        out[5, b] = r_new
+
+
+try:
+    import numba as _nb
+
+    _substep_kernel = _nb.njit(cache=True)(_substep_py)
+except ImportError:  # numpy alone still runs the model
+    _substep_kernel = None

@@ -21,13 +21,17 @@ import numpy as np
 
 
 def load_world_config(model_path: Path) -> dict | None:
-    """The world config saved beside a model by ``train`` (run directory)."""
+    """The world config saved beside a model by ``train`` (run directory); a
+    run from before a setting existed gets what it was trained with
+    (``companion.policy.trained_world_config``)."""
     import yaml
+
+    from companion.policy import trained_world_config
 
     for d in (model_path.parent, model_path.parent.parent):
         p = d / "world_config.yaml"
         if p.exists():
-            return yaml.safe_load(p.read_text())
+            return trained_world_config(yaml.safe_load(p.read_text()) or {})
     return None
 
 
@@ -90,7 +94,10 @@ def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict
         raise FileNotFoundError(f"{model_path}: no such model")
     model = load_model(model_path)
     obs_size = actor_obs_size(model)  # an asymmetric actor-critic's actor reads only the deployable inputs
-    world_config = world_config or load_world_config(model_path) or {}
+    from .config import WorldConfig
+
+    # every setting written out: a reader never fills in defaults that may since have changed
+    world_config = json.loads(json.dumps(WorldConfig.from_any(world_config or load_world_config(model_path) or {}).to_dict()))
 
     actor = deterministic_actor(model)
     out_path.parent.mkdir(parents=True, exist_ok=True)

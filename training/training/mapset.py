@@ -218,7 +218,56 @@ def _fill_unreachable(dist: np.ndarray, cell_m: float) -> np.ndarray:
 def bilinear_stack(grids: np.ndarray, index: np.ndarray, xy: np.ndarray, cell_m: float, outside_value: float | None) -> np.ndarray:
     """Bilinear lookup in ``grids[index[n]]`` at points ``xy`` (N, 2) or (N, K, 2).
 
-    Outside the grid: ``outside_value``, or the clamped edge value if None."""
+    Outside the grid: ``outside_value``, or the clamped edge value if None.
+    The numba kernel where numba is installed (the world's hottest lookup:
+    every substep's depth check), else ``bilinear_stack_numpy``; the two
+    are tested equal."""
+    if _bilinear_stack_kernel is None:
+        return bilinear_stack_numpy(grids, index, xy, cell_m, outside_value)
+    xy = np.asarray(xy, dtype=np.float64)
+    shape = xy.shape[:-1]
+    pts = np.ascontiguousarray(xy.reshape(shape[0], -1, 2))
+    index = np.ascontiguousarray(np.broadcast_to(np.asarray(index, dtype=np.int64).reshape(-1), (shape[0],)))
+    out = np.empty(pts.shape[:2], dtype=np.float64)
+    clamp = outside_value is None
+    _bilinear_stack_kernel(grids, index, pts, float(cell_m), 0.0 if clamp else float(outside_value), clamp, out)
+    return out.reshape(shape)
+
+
+def _bilinear_stack_py(grids, index, pts, cell_m, outside_value, clamp, out):
+    _, h, w = grids.shape
+    for b in range(pts.shape[0]):
+        g = index[b]
+        for q in range(pts.shape[1]):
+            x = pts[b, q, 0] / cell_m - 0.5
+            y = pts[b, q, 1] / cell_m - 0.5
+            if not clamp and not (x >= -0.5 and x < w - 0.5 and y >= -0.5 and y < h - 0.5):
+                out[b, q] = outside_value
+                continue
+            x = min(max(x, 0.0), w - 1.0)
+            y = min(max(y, 0.0), h - 1.0)
+            j0 = min(int(x), w - 2)
+            i0 = min(int(y), h - 2)
+            fx = x - j0
+            fy = y - i0
+            out[b, q] = (
+                np.float64(grids[g, i0, j0]) * (1 - fx) * (1 - fy)
+                + np.float64(grids[g, i0, j0 + 1]) * fx * (1 - fy)
+                + np.float64(grids[g, i0 + 1, j0]) * (1 - fx) * fy
+                + np.float64(grids[g, i0 + 1, j0 + 1]) * fx * fy
+            )
+
+
+try:
+    import numba as _nb
+
+    _bilinear_stack_kernel = _nb.njit(cache=True)(_bilinear_stack_py)
+except ImportError:  # the simulator still runs on numpy alone
+    _bilinear_stack_kernel = None
+
+
+def bilinear_stack_numpy(grids: np.ndarray, index: np.ndarray, xy: np.ndarray, cell_m: float, outside_value: float | None) -> np.ndarray:
+    """``bilinear_stack`` in numpy (the reference)."""
     _, h, w = grids.shape
     xy = np.asarray(xy, dtype=np.float64)
     index = np.asarray(index)

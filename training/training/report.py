@@ -79,7 +79,9 @@ def rescore(run_dir: str | Path, episodes: int, seed: int | None = None) -> dict
     if episodes <= 0 or not cands:
         return None
     cfg = TrainConfig.load(run / "config.yaml")
-    wc = WorldConfig.from_any(yaml.safe_load((run / "world_config.yaml").read_text()))
+    from .export import load_world_config
+
+    wc = WorldConfig.from_any(load_world_config(run / "config.yaml"))
     maps = MapSet.from_dir(cfg.eval_maps_dir, wc.task)
     world = BoatWorld(min(100, episodes), wc, seed=0, maps=maps, critic_features=cfg.critic_features)
     heldout = {}

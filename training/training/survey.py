@@ -1,4 +1,5 @@
-"""Import an xyz survey CSV (``x,y,depth`` in metres or ``lat,lon,depth``) into the map format.
+"""Import an xyz survey CSV (``x,y,depth`` in metres or ``lat,lon,depth``) into the map format,
+or a map made by ``companion survey`` (``.npz``: every known cell is a survey point).
 
 Depth is positive down. Points are interpolated linearly (Delaunay) onto the
 map grid; cells farther than ``max_gap_m`` from every survey point, or
@@ -63,10 +64,44 @@ def read_survey_csv(path: str | Path) -> tuple[str, np.ndarray]:
     return kind, np.asarray(rows, dtype=np.float64)
 
 
+def read_survey_map(path: str | Path) -> tuple[str, np.ndarray]:
+    """A map file (``companion survey`` output, or any map in the project's
+    format) as survey points: one per cell with a depth, at the cell's centre;
+    in latitude/longitude if the map says where its corner is."""
+    from companion.priormap import PriorMapError, load_prior_map
+
+    try:
+        m = load_prior_map(path)
+    except PriorMapError as e:
+        raise SurveyError(str(e)) from None
+    i, j = np.nonzero(np.isfinite(m.depth) & (m.depth > 0))
+    if len(i) < 3:
+        raise SurveyError(f"{path}: need at least 3 cells with a depth, found {len(i)}")
+    x, y = (j + 0.5) * m.resolution_m, (i + 0.5) * m.resolution_m
+    if m.origin is None:
+        return "xy", np.stack([x, y, m.depth[i, j]], axis=1)
+    lat, lon = LocalFrame(*m.origin).to_latlon(x, y)
+    return "latlon", np.stack([lat, lon, m.depth[i, j]], axis=1)
+
+
+def read_survey(path: str | Path) -> tuple[str, np.ndarray]:
+    """An xyz CSV or a map file, told apart by their first bytes (a map is a zip archive)."""
+    try:
+        with open(path, "rb") as f:
+            magic = f.read(4)
+    except OSError as e:
+        raise SurveyError(f"{path}: cannot read ({e.strerror})") from e
+    return read_survey_map(path) if magic.startswith(b"PK") else read_survey_csv(path)
+
+
 def import_survey(path: str | Path, resolution_m: float = 0.1, margin_m: float = 2.0, max_gap_m: float = 2.0, name: str | None = None) -> DepthMap:
-    if not resolution_m > 0:
-        raise SurveyError("resolution_m must be > 0")
-    kind, pts = read_survey_csv(path)
+    if not (math.isfinite(resolution_m) and resolution_m > 0):
+        raise SurveyError(f"--resolution must be a number > 0 (metres per cell), got {resolution_m}")
+    if not (math.isfinite(margin_m) and margin_m >= 0):
+        raise SurveyError(f"--margin must be a number >= 0 (m), got {margin_m}")
+    if not (math.isfinite(max_gap_m) and max_gap_m > 0):
+        raise SurveyError(f"--max-gap must be a number > 0 (m), got {max_gap_m}")
+    kind, pts = read_survey(path)
     origin_lat = origin_lon = None
     if kind == "latlon":
         lat, lon = pts[:, 0], pts[:, 1]
@@ -79,8 +114,11 @@ def import_survey(path: str | Path, resolution_m: float = 0.1, margin_m: float =
     depth = pts[:, 2]
     x0, y0 = x.min() - margin_m, y.min() - margin_m
     x, y = x - x0, y - y0
-    w = int(math.ceil((x.max() + margin_m) / resolution_m))
-    h = int(math.ceil((y.max() + margin_m) / resolution_m))
+    with np.errstate(over="ignore"):
+        w_m, h_m = (x.max() + margin_m) / resolution_m, (y.max() + margin_m) / resolution_m
+    if not (math.isfinite(w_m) and math.isfinite(h_m)) or w_m * h_m > MAX_CELLS:  # e.g. one point at 1e308 m
+        raise SurveyError(f"{path}: the points span {x.max():.3g} x {y.max():.3g} m: too large a grid at {resolution_m} m (at most {MAX_CELLS:,} cells); check for a stray point or use a coarser --resolution")
+    w, h = int(math.ceil(w_m)), int(math.ceil(h_m))
     if w * h > MAX_CELLS:
         raise SurveyError(f"{path}: a {w} x {h} grid at {resolution_m} m is too large; use a coarser --resolution")
     if kind == "latlon":

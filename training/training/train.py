@@ -494,10 +494,11 @@ def _world_observation_config(world_cfg: WorldConfig):
 def _saved_observation_config(model_path: Path):
     """The observation a saved model was trained on, from the world_config.yaml
     of its run directory (beside it, or above its checkpoints/ folder)."""
-    for d in (model_path.parent, model_path.parent.parent):
-        wc = d / "world_config.yaml"
-        if wc.exists():
-            return _world_observation_config(WorldConfig.from_any(wc))
+    from .export import load_world_config
+
+    wc = load_world_config(model_path)
+    if wc is not None:
+        return _world_observation_config(WorldConfig.from_any(wc))
     raise FileNotFoundError(f"init_model: no world_config.yaml beside {model_path} or in its run directory")
 
 
