@@ -5,7 +5,7 @@ map (the training dynamics), and the real `companion run --mission FILE` on
 the serial link the mission names -- the whole stack, on simulated time.
 
     python hil_tests/fly.py --mission missions/demo.yaml --lake data/maps/test/lake_900016.npz \\
-        --start 9.3 41.0 --heading 0
+        --start 21.74 35.17 --heading 144.7
 
 The mission's `link` must be a serial path (the simulator creates it there);
 its origin and target are used as written. Optional deployment effects:
@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from companion.cliargs import existing_file, number  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
@@ -47,15 +49,15 @@ def fail(msg: str) -> int:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--mission", required=True)
-    p.add_argument("--lake", required=True, help="a depth map (.npz) in the mission's local frame")
-    p.add_argument("--start", nargs=2, type=float, required=True, metavar=("X", "Y"), help="where the boat starts (m east, north of the origin)")
-    p.add_argument("--heading", type=float, default=0.0, help="its initial heading (degrees, 0 = north, clockwise)")
-    p.add_argument("--latency", type=float, default=0.0)
-    p.add_argument("--jitter", type=float, default=0.0)
-    p.add_argument("--sbes-noise", type=float, default=0.02)
-    p.add_argument("--sbes-dropout", type=float, default=0.0)
-    p.add_argument("--current", nargs=2, type=float, default=(0.0, 0.0), metavar=("VX", "VY"))
+    p.add_argument("--mission", required=True, type=existing_file)
+    p.add_argument("--lake", required=True, type=existing_file, help="a depth map (.npz) in the mission's local frame")
+    p.add_argument("--start", nargs=2, type=number(), required=True, metavar=("X", "Y"), help="where the boat starts (m east, north of the origin)")
+    p.add_argument("--heading", type=number(-360, 360), default=0.0, help="its initial heading (degrees, 0 = north, clockwise)")
+    p.add_argument("--latency", type=number(0, 1), default=0.0, help="link latency (s)")
+    p.add_argument("--jitter", type=number(0, 1), default=0.0, help="link jitter (s)")
+    p.add_argument("--sbes-noise", type=number(0, 1), default=0.02, help="echosounder noise (m)")
+    p.add_argument("--sbes-dropout", type=number(0, 1, hi_open=True), default=0.0, help="probability a ping gives no reading")
+    p.add_argument("--current", nargs=2, type=number(-2, 2), default=(0.0, 0.0), metavar=("VX", "VY"))
     p.add_argument("--seed", type=int, default=0)
     a = p.parse_args(argv)
 
@@ -67,9 +69,12 @@ def main(argv=None) -> int:
         return fail(f"{a.mission}: link must be a serial path for the simulator to create, got {mission.link.url}")
     if not Path(a.lake).is_file():
         return fail(f"{a.lake}: no such depth map (make maps writes data/maps/test/)")
+    try:
+        lake = MapSet([load_map(a.lake)])
+    except ValueError as e:  # not a map, or no water a mission could be flown on
+        return fail(f"--lake {a.lake}: {e}")
     if not SITL_BINARY.exists():
         return fail(f"{SITL_BINARY} not built: run `make firmware`")
-    lake = MapSet([load_map(a.lake)])
     w_m, h_m = lake.extent_m
     x, y = a.start
     if not (0 <= x < w_m and 0 <= y < h_m):

@@ -24,6 +24,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+from companion.cliargs import existing_dir, int_at_least, number, onnx_policy  # noqa: E402
 from companion.geo import LocalFrame  # noqa: E402
 from sitl import Sitl  # noqa: E402
 from training.mapset import MapSet  # noqa: E402
@@ -177,16 +178,16 @@ class Flight:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--maps", default="data/maps/test")
-    p.add_argument("--map", type=int, default=0)
+    p.add_argument("--maps", type=existing_dir, default="data/maps/test")
+    p.add_argument("--map", type=int_at_least(0), default=0)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--policy", default="models/gp_seed0.onnx")
-    p.add_argument("--max-geodesic", type=float)
+    p.add_argument("--policy", type=onnx_policy, default="models/gp_seed0.onnx")
+    p.add_argument("--max-geodesic", type=number(0, 1e4, lo_open=True))
     p.add_argument("--workdir")
     p.add_argument("--clock", choices=("sim", "real"), default="sim", help="simulated time (lockstep, fast) or the wall clock")
-    p.add_argument("--latency", type=float, default=0.0, help="link latency (s), simulated clock only")
-    p.add_argument("--jitter", type=float, default=0.0, help="link jitter (s), simulated clock only")
-    p.add_argument("--mission-s", type=float, default=80.0, help="mission timeout (s of firmware time)")
+    p.add_argument("--latency", type=number(0, 1), default=0.0, help="link latency (s), simulated clock only")
+    p.add_argument("--jitter", type=number(0, 1), default=0.0, help="link jitter (s), simulated clock only")
+    p.add_argument("--mission-s", type=number(0, 36000, lo_open=True), default=80.0, help="mission timeout (s of firmware time)")
     a = p.parse_args(argv)
     workdir = Path(a.workdir or tempfile.mkdtemp(prefix="asv-hil-"))
     workdir.mkdir(parents=True, exist_ok=True)

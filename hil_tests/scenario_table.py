@@ -24,6 +24,7 @@ sys.path.insert(0, str(HERE))
 from lockstep import Faults  # noqa: E402
 from mission import Flight  # noqa: E402
 
+from companion.cliargs import existing_dir, int_at_least, onnx_policy  # noqa: E402
 from training.mapset import MapSet  # noqa: E402
 
 T_FAULT_S = 8.0  # firmware seconds after the first command
@@ -108,9 +109,9 @@ def run(sc, maps, k, policy) -> str:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--policy", default="models/default.onnx")
-    p.add_argument("--maps", default="data/maps/test")
-    p.add_argument("--episode", type=int, default=16, help="episode k: test map k, the simulator's sampler with seed k")
+    p.add_argument("--policy", type=onnx_policy, default="models/default.onnx")
+    p.add_argument("--maps", type=existing_dir, default="data/maps/test")
+    p.add_argument("--episode", type=int_at_least(0), default=16, help="episode k: test map k, the simulator's sampler with seed k")
     a = p.parse_args(argv)
     maps = MapSet.from_dir(a.maps)
     print("| scenario | injected | outcome | sample→command latency p50 / p95 / p99 (ms) | failsafe timing |")

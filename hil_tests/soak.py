@@ -32,6 +32,7 @@ sys.path.insert(0, str(HERE))
 from lockstep import Faults  # noqa: E402
 from mission import pick_episode, run  # noqa: E402
 
+from companion.cliargs import existing_dir, existing_file, int_at_least, number, onnx_policy, writable_output  # noqa: E402
 from companion.escape import MISSION_DEFAULT  # noqa: E402
 from companion.policy import OnnxPolicy  # noqa: E402
 from training.compare import mcnemar_p as exact_mcnemar_p  # noqa: E402
@@ -255,10 +256,10 @@ def firmware_params() -> dict[str, float]:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--policy", default="models/default.onnx")
-    p.add_argument("--maps", default="data/maps/test")
-    p.add_argument("--missions", type=int, default=20)
-    p.add_argument("--first", type=int, default=0, metavar="K", help="fly missions K .. K + missions - 1 (default 0), e.g. 60 after a 60-mission soak")
+    p.add_argument("--policy", type=onnx_policy, default="models/default.onnx")
+    p.add_argument("--maps", type=existing_dir, default="data/maps/test")
+    p.add_argument("--missions", type=int_at_least(1), default=20)
+    p.add_argument("--first", type=int_at_least(0), default=0, metavar="K", help="fly missions K .. K + missions - 1 (default 0), e.g. 60 after a 60-mission soak")
     p.add_argument("--clock", choices=("sim", "real"), default="sim")
     p.add_argument("--randomization", choices=("deployment", "policy"), default="deployment", help="the simulator side: the deployment world (default) or the policy's training world")
     p.add_argument("--fw-param", action="append", default=[], metavar="NAME=VALUE", help="a firmware parameter for every mission (e.g. SLEW=0); repeatable")
@@ -269,10 +270,10 @@ def main(argv=None) -> int:
         help="the simulator side's thruster slew limit: the firmware's SLEW (default: the loop's boat has it), or as the policy's world config",
     )
     p.add_argument("--sim-supervisor", action="store_true", help="the simulator side also stops on an echosounder reading beyond the limits, as the companion does")
-    p.add_argument("--gnss-noise", type=float, metavar="M", help="a GNSS position error (m, per coordinate and fix) on both sides; default: the randomization's (none)")
-    p.add_argument("--mission-s", type=float, default=MISSION_S, metavar="S", help=f"each mission's time on both sides (default {MISSION_S:g} s, the simulator's episode; a mission on the water has 600)")
-    p.add_argument("--reuse-loop", metavar="JSON", help="take the loop outcomes from this earlier result (same policy, missions, firmware parameters); run only the simulator")
-    p.add_argument("--json")
+    p.add_argument("--gnss-noise", type=number(0, 10), metavar="M", help="a GNSS position error (m, per coordinate and fix) on both sides; default: the randomization's (none)")
+    p.add_argument("--mission-s", type=number(0, 36000, lo_open=True), default=MISSION_S, metavar="S", help=f"each mission's time on both sides (default {MISSION_S:g} s, the simulator's episode; a mission on the water has 600)")
+    p.add_argument("--reuse-loop", type=existing_file, metavar="JSON", help="take the loop outcomes from this earlier result (same policy, missions, firmware parameters); run only the simulator")
+    p.add_argument("--json", type=writable_output)
     a = p.parse_args(argv)
     if not a.mission_s > 0:
         p.error(f"--mission-s {a.mission_s}: must be > 0")

@@ -29,6 +29,7 @@ sys.path.insert(0, str(HERE))
 from mission import run  # noqa: E402
 from soak import MISSION_S, firmware_params, simulate  # noqa: E402
 
+from companion.cliargs import existing_dir, int_at_least, number, onnx_policy, writable_output  # noqa: E402
 from companion.policy import OnnxPolicy  # noqa: E402
 from companion.runlog import read_samples  # noqa: E402
 from training.mapset import MapSet  # noqa: E402
@@ -73,11 +74,11 @@ def compare(res: dict, moving_mps: float = 0.3) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--policy", default="models/default.onnx")
-    p.add_argument("--maps", default="data/maps/test")
-    p.add_argument("--episode", type=int, default=0, help="soak mission k: test lake k (mod the lakes), the simulator's episode with seed k")
-    p.add_argument("--gnss-noise", type=float, help="a GNSS position error (m per coordinate and fix), as soak.py --gnss-noise")
-    p.add_argument("--json")
+    p.add_argument("--policy", type=onnx_policy, default="models/default.onnx")
+    p.add_argument("--maps", type=existing_dir, default="data/maps/test")
+    p.add_argument("--episode", type=int_at_least(0), default=0, help="soak mission k: test lake k (mod the lakes), the simulator's episode with seed k")
+    p.add_argument("--gnss-noise", type=number(0, 10), help="a GNSS position error (m per coordinate and fix), as soak.py --gnss-noise")
+    p.add_argument("--json", type=writable_output)
     a = p.parse_args(argv)
     k = a.episode
     maps = MapSet.from_dir(a.maps, limit=k + 1)

@@ -53,12 +53,14 @@ def wait_heartbeat(port: str, baud: int, timeout_s: float) -> bool:
 
 
 def main(argv=None) -> int:
+    from companion.cliargs import int_at_least, number
+
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--port", required=True)
     p.add_argument("--image", type=Path, default=ROOT / ".pio" / "build" / "esp32dev" / "firmware.bin")
-    p.add_argument("--flash-baud", type=int, default=921600)
-    p.add_argument("--link-baud", type=int, default=921600, help="the companion link's baud rate (Board.h)")
-    p.add_argument("--timeout", type=float, default=10.0)
+    p.add_argument("--flash-baud", type=int_at_least(9600), default=921600)
+    p.add_argument("--link-baud", type=int_at_least(9600), default=921600, help="the companion link's baud rate (Board.h)")
+    p.add_argument("--timeout", type=number(0, 600, lo_open=True), default=10.0, help="seconds to wait for the firmware's heartbeat")
     p.add_argument("--check-only", action="store_true")
     a = p.parse_args(argv)
     if not a.check_only:

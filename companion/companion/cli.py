@@ -13,6 +13,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .cliargs import int_at_least, number, onnx_policy, run_dir, writable_output
+
 
 def _mission_or_report(path: str):
     """The validated mission, or None after printing one line per problem."""
@@ -95,7 +97,9 @@ def cmd_bench(a) -> int:
     text = json.dumps(res, indent=2)
     print(text)
     if a.json:
-        Path(a.json).write_text(text + "\n")
+        from .atomic import write_text_atomic
+
+        write_text_atomic(a.json, text + "\n")
     return 0
 
 
@@ -153,38 +157,38 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--mission", required=True)
     r.set_defaults(func=cmd_run)
     rp = sub.add_parser("replay", help="re-run belief and policy on a run's log")
-    rp.add_argument("run_dir")
-    rp.add_argument("--policy", help="another ONNX policy to compare (default: the one that flew)")
+    rp.add_argument("run_dir", type=run_dir)
+    rp.add_argument("--policy", type=onnx_policy, help="another ONNX policy to compare (default: the one that flew)")
     rp.set_defaults(func=cmd_replay)
     sv = sub.add_parser("survey", help="export the bathymetric map a run built (mean, variance, confidence) + PNG")
-    sv.add_argument("run_dir")
-    sv.add_argument("--out", required=True, help="the .npz to write (the project's map format)")
-    sv.add_argument("--min-confidence", type=float, default=0.05, help="cells below this confidence are unknown (NaN)")
+    sv.add_argument("run_dir", type=run_dir)
+    sv.add_argument("--out", required=True, type=writable_output, help="the .npz to write (the project's map format)")
+    sv.add_argument("--min-confidence", type=number(0, 1), default=0.05, help="cells below this confidence are unknown (NaN)")
     sv.set_defaults(func=cmd_survey)
     gn = sub.add_parser("gnss-noise", help="the GNSS fix-to-fix position error a run's log shows (the simulator's gnss_noise_m)")
-    gn.add_argument("run_dir")
+    gn.add_argument("run_dir", type=run_dir)
     gn.set_defaults(func=cmd_gnss_noise)
     st = sub.add_parser("status", help="one screen: link, GNSS fix, echosounder rate and jitter, failsafes, parameters")
     st.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
-    st.add_argument("--seconds", type=float, default=3.0)
+    st.add_argument("--seconds", type=number(0, 3600, lo_open=True), default=3.0)
     st.set_defaults(func=cmd_status)
     cal = sub.add_parser("calibrate", help="calibration checks against the firmware")
     cal.add_argument("what", choices=["sbes", "thrusters"], help="sbes: echosounder rate, jitter and confidence; thrusters: dead band and endpoints (interactive)")
-    cal.add_argument("--min", type=float, default=1100.0, help="thrusters: PWM endpoint for full reverse")
-    cal.add_argument("--max", type=float, default=1900.0, help="thrusters: PWM endpoint for full forward")
+    cal.add_argument("--min", type=number(800, 2200), default=1100.0, help="thrusters: PWM endpoint for full reverse (us)")
+    cal.add_argument("--max", type=number(800, 2200), default=1900.0, help="thrusters: PWM endpoint for full forward (us)")
     cal.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
-    cal.add_argument("--seconds", type=float, default=60.0)
+    cal.add_argument("--seconds", type=number(0, 3600, lo_open=True), default=60.0)
     cal.set_defaults(func=cmd_calibrate)
     bt = sub.add_parser("bench-test", help="props out of the water: spin each thruster at low power, read back the PWM")
     bt.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
-    bt.add_argument("--power", type=float, default=0.1, help="thrust fraction, at most 0.3")
-    bt.add_argument("--seconds", type=float, default=2.0)
+    bt.add_argument("--power", type=number(0, 0.3, lo_open=True), default=0.1, help="thrust fraction, at most 0.3")
+    bt.add_argument("--seconds", type=number(0, 30, lo_open=True), default=2.0)
     bt.add_argument("--yes", action="store_true", help="confirm the props are out of the water (otherwise you are asked)")
     bt.set_defaults(func=cmd_bench_test)
     b = sub.add_parser("bench", help="per-sample compute (belief + observation + ONNX) and peak memory")
-    b.add_argument("--policy", default="models/default.onnx")
-    b.add_argument("--samples", type=int, default=3000)
-    b.add_argument("--json")
+    b.add_argument("--policy", type=onnx_policy, default="models/default.onnx")
+    b.add_argument("--samples", type=int_at_least(100), default=3000, help="samples to time (the first 50 warm up; at least 100)")
+    b.add_argument("--json", type=writable_output)
     b.set_defaults(func=cmd_bench)
     return p
 

@@ -139,7 +139,10 @@ def _number(raw: dict, key: str, where: str, problems: list[str], default=None, 
         problems.append(f"{name}: required")
         return None
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        problems.append(f"{name}: expected a number, got {v!r}")
+        hint = ""
+        if isinstance(v, str) and re.fullmatch(r"[-+]?\d+(\.\d*)?[eE][-+]?\d+", v.strip()):
+            hint = f" (YAML reads an exponent without a decimal point as text: write {float(v):.1e})"
+        problems.append(f"{name}: expected a number, got {v!r}{hint}")
         return None
     if lo is not None and (v <= lo if lo_open else v < lo):
         problems.append(f"{name}: must be {'>' if lo_open else '>='} {lo}, got {v}")
@@ -183,6 +186,18 @@ def point_in_polygon(p: tuple[float, float], poly: tuple[tuple[float, float], ..
     return inside
 
 
+def _log_dir_problems(log_dir: Path) -> list[str]:
+    """The run directories go here: it must exist as a writable directory, or be creatable."""
+    p = log_dir
+    while not p.exists():
+        p = p.parent
+    if not p.is_dir():
+        return [f"log_dir: cannot be created: {p} is a file, not a directory"]
+    if not os.access(p, os.W_OK | os.X_OK):
+        return [f"log_dir: {p} is not writable" + ("" if p == log_dir else f", so {log_dir} cannot be created")]
+    return []
+
+
 def load_mission(path: str | Path) -> Mission:
     path = Path(path)
     here = path.parent
@@ -190,6 +205,8 @@ def load_mission(path: str | Path) -> Mission:
         text = path.read_text()
     except OSError as e:
         raise MissionError(str(path), [f"file: cannot read ({e.strerror})"]) from None
+    except UnicodeDecodeError:
+        raise MissionError(str(path), ["file: not a text file (a mission is YAML text)"]) from None
     try:
         raw = yaml.safe_load(text)
     except yaml.YAMLError as e:
@@ -315,6 +332,8 @@ def load_mission(path: str | Path) -> Mission:
     log_dir = raw.get("log_dir", "runs/missions")
     if not isinstance(log_dir, str):
         problems.append(f"log_dir: expected a directory path, got {log_dir!r}")
+    else:
+        problems += _log_dir_problems(Path(log_dir) if Path(log_dir).is_absolute() else here / log_dir)
     gcs = parse_link(raw["gcs_forward"], "gcs_forward", problems) if raw.get("gcs_forward") else None
 
     if policy is not None and belief is not None:

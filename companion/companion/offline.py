@@ -128,13 +128,19 @@ def survey(run_dir: str | Path, out: str | Path, min_confidence: float = 0.05) -
         raise ValueError(f"{run_dir}: no depth readings to build a map from")
     conf = belief.confidence[0]
     depth = np.where(conf >= min_confidence, belief.mean[0], np.nan).astype(np.float32)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(
-        out, depth=depth, resolution_m=np.float64(cs), origin_lat=np.float64(st["origin"]["lat"]), origin_lon=np.float64(st["origin"]["lon"]),
-        name=np.str_(f"survey of {run_dir.name}"), mean=belief.mean[0], var=belief.var[0], confidence=conf,
-    )
+    from .atomic import atomic_path
+
+    with atomic_path(out, suffix=".npz") as tmp:
+        _save_survey(tmp, depth, cs, st, run_dir, belief, conf)
     png = _survey_png(out, belief, st)
     return {"readings": readings, "map": str(out), "png": png, "covered_cells": int((conf >= min_confidence).sum())}
+
+
+def _save_survey(tmp: Path, depth, cs, st, run_dir: Path, belief, conf) -> None:
+    np.savez_compressed(
+        tmp, depth=depth, resolution_m=np.float64(cs), origin_lat=np.float64(st["origin"]["lat"]), origin_lon=np.float64(st["origin"]["lon"]),
+        name=np.str_(f"survey of {run_dir.name}"), mean=belief.mean[0], var=belief.var[0], confidence=conf,
+    )
 
 
 def _survey_png(out: Path, belief: GPBelief, st: dict) -> str | None:

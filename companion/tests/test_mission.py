@@ -173,3 +173,12 @@ def test_a_prior_map_the_run_could_not_use_is_refused_by_check_naming_what_is_wr
     assert load_mission(write(tmp_path, GOOD + f"prior_map: {ok.name}\n")).prior_map == ok
     no_origin = _prior(tmp_path, "no_origin.npz", origin_lat=None, origin_lon=None)  # an imported survey may carry none
     assert load_mission(write(tmp_path, GOOD + f"prior_map: {no_origin.name}\n")).prior_map == no_origin
+
+
+def test_a_log_dir_that_cannot_be_created_and_an_exponent_yaml_reads_as_text_are_named(tmp_path, policy_file):
+    (tmp_path / "afile").write_text("x")
+    found = problems(tmp_path, GOOD + "log_dir: afile/runs\n")
+    assert any(p.startswith("log_dir: cannot be created") for p in found), found
+    found = problems(tmp_path, GOOD.replace("depth_limit_m: 3.0", "depth_limit_m: 1e9"))
+    assert any("depth_limit_m: expected a number, got '1e9'" in p and "write 1.0e+09" in p for p in found), found
+    assert load_mission(write(tmp_path, GOOD + "log_dir: new/runs/here\n")).log_dir == tmp_path / "new" / "runs" / "here"

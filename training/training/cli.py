@@ -7,13 +7,16 @@ import json
 import sys
 from pathlib import Path
 
+from companion.cliargs import existing_dir, existing_file, int_at_least, number, onnx_policy, writable_output
+
 
 def _write_json(path: str | None, data: dict) -> None:
     text = json.dumps(data, indent=2)
     print(text)
     if path:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        Path(path).write_text(text + "\n")
+        from companion.atomic import write_text_atomic
+
+        write_text_atomic(path, text + "\n")
         print(f"wrote {path}", file=sys.stderr)
 
 
@@ -228,7 +231,9 @@ def cmd_compare(a) -> int:
     if a.json:
         write_json(rows, a.json)
     if a.md:
-        Path(a.md).write_text(text)
+        from companion.atomic import write_text_atomic
+
+        write_text_atomic(a.md, text)
     return 0
 
 
@@ -304,6 +309,18 @@ def cmd_sweep(a) -> int:
     return 1 if failed else 0
 
 
+def map_dir(text: str) -> str:
+    """A directory holding map files (.npz)."""
+    if not any(Path(existing_dir(text)).glob("*.npz")):
+        raise argparse.ArgumentTypeError(f"{text}: no map files (.npz) in it (`python -m training generate-maps` writes data/maps/)")
+    return text
+
+
+def policy_or_baseline(text: str):
+    """An ONNX policy, or baseline:goal_seeking / baseline:band_follower."""
+    return text if text.startswith("baseline:") else onnx_policy(text)
+
+
 def _world_args(p) -> None:
     """--randomization and --set: the world a policy runs in, on top of its training world's."""
     p.add_argument(
@@ -325,30 +342,30 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     g = sub.add_parser("generate-maps", help="random lakes: train and unseen test maps (.npz + PNG)")
-    g.add_argument("--out", default="data/maps", help="writes OUT/train and OUT/test (default: data/maps)")
-    g.add_argument("--train", type=int, default=120, help="training maps (default 120)")
-    g.add_argument("--val", type=int, default=20, help="held-out maps for evaluation during training (default 20)")
-    g.add_argument("--test", type=int, default=100, help="unseen test maps, disjoint seeds (default 100)")
-    g.add_argument("--depth-limit", type=float, default=3.0, help="L_d in metres the lakes are built around")
+    g.add_argument("--out", default="data/maps", help="writes OUT/train, OUT/val and OUT/test (default: data/maps)")
+    g.add_argument("--train", type=int_at_least(0), default=120, help="training maps (default 120)")
+    g.add_argument("--val", type=int_at_least(0), default=20, help="held-out maps for evaluation during training (default 20)")
+    g.add_argument("--test", type=int_at_least(0), default=100, help="unseen test maps, disjoint seeds (default 100)")
+    g.add_argument("--depth-limit", type=number(0.5, 100), default=3.0, help="L_d in metres the lakes are built around")
     g.add_argument("--no-png", action="store_true", help="skip the PNG of each map")
     g.set_defaults(func=cmd_generate_maps)
 
     b = sub.add_parser("bench", help="env-steps/s of the vectorized world vs a gymnasium SyncVectorEnv (--sac: SAC's gradient steps/s)")
-    b.add_argument("--maps", default="data/maps/train")
-    b.add_argument("--n-envs", type=int, default=256)
-    b.add_argument("--steps", type=int, default=400)
-    b.add_argument("--sync-steps", type=int, default=40)
+    b.add_argument("--maps", type=map_dir, default="data/maps/train")
+    b.add_argument("--n-envs", type=int_at_least(1), default=256)
+    b.add_argument("--steps", type=int_at_least(1), default=400)
+    b.add_argument("--sync-steps", type=int_at_least(1), default=40)
     b.add_argument("--variants", default="gp,privileged,no_gp", help="comma-separated; the first is the headline")
-    b.add_argument("--json", help="write the results here")
+    b.add_argument("--json", type=writable_output, help="write the results here")
     b.add_argument("--no-neighbour", action="store_true", help="skip the second timing beside a CPU-bound process the bench starts")
     b.add_argument("--sac", action="store_true", help="instead: SAC gradient steps/s for 2x256, 2x128 and 2x64 networks on 2 and 1 torch threads")
     b.set_defaults(func=cmd_bench)
 
     d = sub.add_parser("difficulty", help="how often the straight line is unsafe; a depth-blind controller's success")
-    d.add_argument("--maps", default="data/maps/test")
-    d.add_argument("--episodes", type=int, default=1000)
+    d.add_argument("--maps", type=map_dir, default="data/maps/test")
+    d.add_argument("--episodes", type=int_at_least(1), default=1000)
     d.add_argument("--seed", type=int, default=0)
-    d.add_argument("--json")
+    d.add_argument("--json", type=writable_output)
     d.set_defaults(func=cmd_difficulty)
 
     m = sub.add_parser("mixer-cases", help="regenerate protocol/vectors/mixer_cases.json")
@@ -356,37 +373,37 @@ def build_parser() -> argparse.ArgumentParser:
     m.set_defaults(func=cmd_mixer_cases)
 
     e = sub.add_parser("gp-vs-exact", help="RMSE and update time of the belief vs an exact GP (scikit-learn)")
-    e.add_argument("--maps", default="data/maps/test")
-    e.add_argument("--trajectories", type=int, default=10)
+    e.add_argument("--maps", type=map_dir, default="data/maps/test")
+    e.add_argument("--trajectories", type=int_at_least(1), default=10)
     e.add_argument("--seed", type=int, default=0)
-    e.add_argument("--plot", help="PNG of one trajectory's maps")
-    e.add_argument("--json")
+    e.add_argument("--plot", type=writable_output, help="PNG of one trajectory's maps")
+    e.add_argument("--json", type=writable_output)
     e.set_defaults(func=cmd_gp_vs_exact)
 
     i = sub.add_parser("import-survey", help="an xyz survey CSV (x,y,depth or lat,lon,depth) -> a .npz map + PNG")
-    i.add_argument("csv", help="an x,y,depth or lat,lon,depth CSV, or a map (.npz) made by `companion survey`")
-    i.add_argument("--out", required=True, help="the .npz to write")
-    i.add_argument("--resolution", type=float, default=0.1, help="cell size in metres (default 0.1)")
-    i.add_argument("--margin", type=float, default=2.0, help="metres of border around the survey")
-    i.add_argument("--max-gap", type=float, default=2.0, help="cells farther than this from any point become unknown (NaN)")
-    i.add_argument("--depth-limit", type=float, default=3.0, help="L_d drawn on the PNG")
+    i.add_argument("csv", type=existing_file, help="an x,y,depth or lat,lon,depth CSV, or a map (.npz) made by `companion survey`")
+    i.add_argument("--out", required=True, type=writable_output, help="the .npz to write")
+    i.add_argument("--resolution", type=number(0, 100, lo_open=True), default=0.1, help="cell size in metres (default 0.1)")
+    i.add_argument("--margin", type=number(0, 1000), default=2.0, help="metres of border around the survey")
+    i.add_argument("--max-gap", type=number(0, 1000, lo_open=True), default=2.0, help="cells farther than this from any point become unknown (NaN)")
+    i.add_argument("--depth-limit", type=number(0, 100, lo_open=True), default=3.0, help="L_d drawn on the PNG")
     i.set_defaults(func=cmd_import_survey)
 
     t = sub.add_parser("train", help="SAC on the vectorized world (YAML config per variant)")
-    t.add_argument("--config", help="e.g. training/training/configs/gp.yaml")
-    t.add_argument("--resume", help="a run directory: continue from its last checkpoint")
+    t.add_argument("--config", type=existing_file, help="e.g. training/training/configs/gp.yaml")
+    t.add_argument("--resume", type=existing_dir, help="a run directory: continue from its last checkpoint")
     t.add_argument("--seed", type=int)
-    t.add_argument("--total-timesteps", type=int)
-    t.add_argument("--init-model", help="start from this model's networks (fine-tuning)")
+    t.add_argument("--total-timesteps", type=int_at_least(1))
+    t.add_argument("--init-model", type=existing_file, help="start from this model's networks (fine-tuning)")
     t.set_defaults(func=cmd_train)
 
     v = sub.add_parser("evaluate", help="run an ONNX policy (or baseline:goal_seeking / baseline:band_follower) on maps")
-    v.add_argument("--policy", required=True)
-    v.add_argument("--maps", default="data/maps/test")
-    v.add_argument("--episodes", type=int, default=1000)
+    v.add_argument("--policy", required=True, type=policy_or_baseline)
+    v.add_argument("--maps", type=map_dir, default="data/maps/test")
+    v.add_argument("--episodes", type=int_at_least(1), default=1000)
     v.add_argument("--seed", type=int, default=0, help="another seed, other episodes (none shared with seed 0's)")
-    v.add_argument("--json", help="metrics here, and every episode in the .episodes.csv beside it")
-    v.add_argument("--max-steps", type=int, help="episode time limit in steps (default: the policy's training world, 400 = 80 s)")
+    v.add_argument("--json", type=writable_output, help="metrics here, and every episode in the .episodes.csv beside it")
+    v.add_argument("--max-steps", type=int_at_least(1), help="episode time limit in steps (default: the policy's training world, 400 = 80 s)")
     v.add_argument(
         "--escape",
         action="store_true",
@@ -401,11 +418,11 @@ def build_parser() -> argparse.ArgumentParser:
     v.set_defaults(func=cmd_evaluate)
 
     pe = sub.add_parser("probe-error", help="the belief's probe gradients against the true map's, per extrapolation baseline, on the same readings")
-    pe.add_argument("--policy", required=True, help="the ONNX policy that drives the boats (a belief variant)")
-    pe.add_argument("--maps", default="data/maps/test")
-    pe.add_argument("--baselines", type=float, nargs="+", default=[0.0, 1.0], help="extrapolation_baseline_m of each shadow belief (m)")
-    pe.add_argument("--boats", type=int, default=100)
-    pe.add_argument("--steps", type=int, default=400)
+    pe.add_argument("--policy", required=True, type=onnx_policy, help="the ONNX policy that drives the boats (a belief variant)")
+    pe.add_argument("--maps", type=map_dir, default="data/maps/test")
+    pe.add_argument("--baselines", type=number(0, 50), nargs="+", default=[0.0, 1.0], help="extrapolation_baseline_m of each shadow belief (m)")
+    pe.add_argument("--boats", type=int_at_least(1), default=100)
+    pe.add_argument("--steps", type=int_at_least(1), default=400)
     pe.add_argument("--seed", type=int, default=0)
     pe.add_argument("--plane", action="append", metavar="KEY=VALUE[,KEY=VALUE]", help="also compare a plane fit with these settings changed (repeatable), e.g. readings=24,lengthscale_m=4")
     pe.add_argument(
@@ -415,70 +432,70 @@ def build_parser() -> argparse.ArgumentParser:
         help="also compare a shadow belief with these settings changed (repeatable): BeliefConfig fields, probe_m, reference=reading|mean; e.g. l1:lengthscale_m=1",
     )
     pe.add_argument("--driver", choices=["policy", "weave"], default="policy", help="who drives: the policy, or a scripted weave to the target")
-    pe.add_argument("--json")
+    pe.add_argument("--json", type=writable_output)
     _world_args(pe)
     pe.set_defaults(func=cmd_probe_error)
 
     ba = sub.add_parser("break-anatomy", help="how a policy's depth breaks happen: time in the margin before the limit, what it commanded there")
-    ba.add_argument("--policy", required=True, help="an ONNX policy")
-    ba.add_argument("--maps", default="data/maps/val")
-    ba.add_argument("--boats", type=int, default=100)
-    ba.add_argument("--steps", type=int, default=2000, help="decision steps of every boat (auto-reset)")
-    ba.add_argument("--margin", type=float, default=0.5, help="metres inside either limit that count as the margin (default 0.5)")
+    ba.add_argument("--policy", required=True, type=onnx_policy, help="an ONNX policy")
+    ba.add_argument("--maps", type=map_dir, default="data/maps/val")
+    ba.add_argument("--boats", type=int_at_least(1), default=100)
+    ba.add_argument("--steps", type=int_at_least(1), default=2000, help="decision steps of every boat (auto-reset)")
+    ba.add_argument("--margin", type=number(0, 10, lo_open=True), default=0.5, help="metres inside either limit that count as the margin (default 0.5)")
     ba.add_argument("--seed", type=int, default=0)
-    ba.add_argument("--json")
+    ba.add_argument("--json", type=writable_output)
     _world_args(ba)
     ba.set_defaults(func=cmd_break_anatomy)
 
     x = sub.add_parser("export", help="SB3 SAC model -> ONNX (checked against the SB3 actor)")
-    x.add_argument("--model", required=True)
-    x.add_argument("--out", required=True)
+    x.add_argument("--model", required=True, type=existing_file)
+    x.add_argument("--out", required=True, type=writable_output)
     x.set_defaults(func=cmd_export)
 
     cp = sub.add_parser("compare", help="policies on the same episodes (evaluate --paired): paired differences, 95 %% intervals, McNemar's test")
-    cp.add_argument("evaluations", nargs="+", help="evaluate --json outputs (or their .episodes.csv); the first is the reference")
-    cp.add_argument("--json", help="the comparison here")
-    cp.add_argument("--md", help="the Markdown table here")
+    cp.add_argument("evaluations", nargs="+", type=existing_file, help="evaluate --json outputs (or their .episodes.csv); the first is the reference")
+    cp.add_argument("--json", type=writable_output, help="the comparison here")
+    cp.add_argument("--md", type=writable_output, help="the Markdown table here")
     cp.set_defaults(func=cmd_compare)
 
     en = sub.add_parser("ensemble", help="several ONNX policies -> one whose action is their mean (observations must nest, e.g. gp in gp_plane)")
-    en.add_argument("policies", nargs="+", help="exported ONNX policies")
-    en.add_argument("--out", required=True)
+    en.add_argument("policies", nargs="+", type=onnx_policy, help="exported ONNX policies")
+    en.add_argument("--out", required=True, type=writable_output)
     en.set_defaults(func=cmd_ensemble)
 
     di = sub.add_parser("distill", help="DAgger: a policy of --variant taught by a trained policy that sees more (e.g. privileged -> gp)")
-    di.add_argument("--teacher", required=True, help="the teacher's SB3 model (a run's best_model.zip; world_config.yaml beside it or in its run)")
+    di.add_argument("--teacher", required=True, type=existing_file, help="the teacher's SB3 model (a run's best_model.zip; world_config.yaml beside it or in its run)")
     di.add_argument("--variant", default="gp", help="the student's observation variant")
     di.add_argument("--out", required=True, help="directory: student.zip, world_config.yaml, distill.csv")
-    di.add_argument("--iterations", type=int, default=6)
-    di.add_argument("--steps", type=int, default=1500, help="decision steps of every boat per iteration")
-    di.add_argument("--boats", type=int, default=64)
-    di.add_argument("--epochs", type=int, default=6, help="passes over all labels per iteration")
-    di.add_argument("--beta", type=float, default=0.5, help="iteration k hands an episode to the teacher with probability beta**k")
-    di.add_argument("--maps", help="lakes to collect on (default: the teacher's)")
-    di.add_argument("--val-maps", default="data/maps/val")
-    di.add_argument("--val-episodes", type=int, default=500)
+    di.add_argument("--iterations", type=int_at_least(1), default=6)
+    di.add_argument("--steps", type=int_at_least(1), default=1500, help="decision steps of every boat per iteration")
+    di.add_argument("--boats", type=int_at_least(1), default=64)
+    di.add_argument("--epochs", type=int_at_least(1), default=6, help="passes over all labels per iteration")
+    di.add_argument("--beta", type=number(0, 1), default=0.5, help="iteration k hands an episode to the teacher with probability beta**k")
+    di.add_argument("--maps", type=map_dir, help="lakes to collect on (default: the teacher's)")
+    di.add_argument("--val-maps", type=map_dir, default="data/maps/val")
+    di.add_argument("--val-episodes", type=int_at_least(1), default=500)
     di.add_argument("--seed", type=int, default=0)
     di.set_defaults(func=cmd_distill)
 
     lt = sub.add_parser("train-lstm", help="the LSTM baseline's gradient estimator (frozen, numpy runtime)")
-    lt.add_argument("--maps", default="data/maps/train")
-    lt.add_argument("--out", default="models/gradient_lstm.npz")
-    lt.add_argument("--boats", type=int, default=64)
-    lt.add_argument("--steps", type=int, default=1000, help="logged steps per boat (64 x 1000 ~ the paper's 65 k)")
-    lt.add_argument("--epochs", type=int, default=40)
-    lt.add_argument("--hidden", type=int, default=64)
+    lt.add_argument("--maps", type=map_dir, default="data/maps/train")
+    lt.add_argument("--out", type=writable_output, default="models/gradient_lstm.npz")
+    lt.add_argument("--boats", type=int_at_least(1), default=64)
+    lt.add_argument("--steps", type=int_at_least(1), default=1000, help="logged steps per boat (64 x 1000 ~ the paper's 65 k)")
+    lt.add_argument("--epochs", type=int_at_least(1), default=40)
+    lt.add_argument("--hidden", type=int_at_least(1), default=64)
     lt.add_argument("--seed", type=int, default=0)
     lt.set_defaults(func=cmd_train_lstm)
 
     f = sub.add_parser("finalize", help="a run's best model -> policy.onnx, evaluated on unseen maps -> eval_test.json")
-    f.add_argument("run")
-    f.add_argument("--maps", default="data/maps/test")
-    f.add_argument("--episodes", type=int, default=1000)
+    f.add_argument("run", type=existing_dir)
+    f.add_argument("--maps", type=map_dir, default="data/maps/test")
+    f.add_argument("--episodes", type=int_at_least(0), default=1000)
     f.add_argument("--seed", type=int, default=0)
     f.add_argument(
         "--rescore",
-        type=int,
+        type=int_at_least(0),
         default=None,
         metavar="N",
         help="fresh held-out episodes per candidate (kept snapshots, final model) to choose the exported one by (default: the run's rescore_episodes, 1000; 0: best_model.zip)",
@@ -493,10 +510,10 @@ def build_parser() -> argparse.ArgumentParser:
     w = sub.add_parser("sweep", help="the tables' grid (configs x seeds) as local processes or on a Ray cluster")
     w.add_argument("--configs", default="gp,privileged,no_gp", help="config names under training/training/configs or YAML paths")
     w.add_argument("--seeds", default="0,1,2")
-    w.add_argument("--total-timesteps", type=int, help="override every config's budget")
-    w.add_argument("--parallel", type=int, default=1, help="local jobs at once (each uses 2 threads)")
+    w.add_argument("--total-timesteps", type=int_at_least(1), help="override every config's budget")
+    w.add_argument("--parallel", type=int_at_least(1), default=1, help="local jobs at once (each uses 2 threads)")
     w.add_argument("--ray", help="Ray cluster address (ray://host:10001 or auto); default: local processes")
-    w.add_argument("--cpus-per-job", type=int, default=2)
+    w.add_argument("--cpus-per-job", type=int_at_least(1), default=2)
     w.add_argument("--logs", default="runs/sweep")
     w.add_argument("--runs", default="runs/train", help="where the runs land (for the report)")
     w.add_argument("--report", help="write the tables here when done (e.g. training/results)")
@@ -504,9 +521,9 @@ def build_parser() -> argparse.ArgumentParser:
     w.set_defaults(func=cmd_sweep)
 
     s = sub.add_parser("demo", help="a few boats on an unseen lake; PNG of their trajectories")
-    s.add_argument("--maps", default="data/maps/test")
+    s.add_argument("--maps", type=map_dir, default="data/maps/test")
     s.add_argument("--out", default="runs/demo")
-    s.add_argument("--boats", type=int, default=6)
+    s.add_argument("--boats", type=int_at_least(1), default=6)
     s.add_argument("--seed", type=int, default=0)
     s.set_defaults(func=cmd_demo)
     return p

@@ -38,8 +38,11 @@ def episodes_csv(path: str | Path) -> Path:
 
 def load_episodes(path: str | Path) -> dict:
     p = episodes_csv(path)
-    with open(p, newline="") as f:
-        rows = list(csv.DictReader(f))
+    try:
+        with open(p, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except UnicodeDecodeError:
+        raise ValueError(f"{p}: not a text CSV (an evaluate --json output's .episodes.csv)") from None
     if not rows:
         raise ValueError(f"{p}: no episodes")
     need = ("map_index", "start_x", "start_y", "target_x", "target_y", "outcome")
@@ -136,4 +139,6 @@ def markdown(rows: list[dict]) -> str:
 
 
 def write_json(rows: list[dict], path: str | Path) -> None:
-    Path(path).write_text(json.dumps(rows, indent=2) + "\n")
+    from companion.atomic import write_text_atomic
+
+    write_text_atomic(path, json.dumps(rows, indent=2) + "\n")

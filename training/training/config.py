@@ -224,8 +224,37 @@ def _merge(base, overrides: dict, where: str):
             value = _merge(current, dict(value), f"{where}.{key}")
         elif isinstance(current, tuple) and isinstance(value, list):
             value = tuple(value)
+        else:
+            value = _typed(current, value, f"{where}.{key}")
         changes[key] = value
     return dataclasses.replace(base, **changes)
+
+
+def _typed(current, value, where: str):
+    """``value`` as the type of the default it replaces (bool, int, float; others as
+    given), or ValueError naming the key: a YAML string such as ``abc`` -- or
+    ``nan`` and ``1e9``, which YAML 1.1 reads as strings -- never reaches a comparison."""
+    import math
+
+    if isinstance(current, bool):
+        if not isinstance(value, bool):
+            raise ValueError(f"{where}: expected true or false, got {value!r}")
+        return value
+    if isinstance(current, int) and not isinstance(current, bool):
+        if isinstance(value, bool) or not (isinstance(value, int) or (isinstance(value, float) and value.is_integer())):
+            raise ValueError(f"{where}: expected a whole number, got {value!r}")
+        return int(value)
+    if isinstance(current, float):
+        number = value
+        if isinstance(value, str):
+            try:
+                number = float(value)  # "1e9" (YAML 1.1 wants 1.0e9)
+            except ValueError:
+                raise ValueError(f"{where}: expected a number, got {value!r}") from None
+        if isinstance(number, bool) or not isinstance(number, (int, float)) or not math.isfinite(number):
+            raise ValueError(f"{where}: expected a finite number, got {value!r}")
+        return float(number)
+    return value
 
 
 BEST_BY = {

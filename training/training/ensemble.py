@@ -122,5 +122,8 @@ def ensemble_onnx(members: list[str | Path], out_path: str | Path) -> Path:
     onnx.checker.check_model(model)
     out = Path(out_path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    onnx.save(model, str(out))
+    from companion.atomic import atomic_path
+
+    with atomic_path(out) as tmp:
+        onnx.save(model, str(tmp))
     return out

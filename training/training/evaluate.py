@@ -112,7 +112,9 @@ def evaluate(
 
 
 def write_episodes_csv(path: Path, ep: dict, maps: list[str] | None = None) -> None:
-    with open(path, "w", newline="") as f:
+    from companion.atomic import atomic_path
+
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["map_index", "start_x", "start_y", "target_x", "target_y", "outcome", "length", "start_geodesic_m", "end_geodesic_m", "receding_steps", "episode", "escapes"])
         for i in range(len(ep["outcome"])):

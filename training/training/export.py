@@ -49,8 +49,11 @@ def load_model(model_path: str | Path):
 
     from .saclag import SACLag
 
-    with zipfile.ZipFile(model_path) as z:
-        data = z.read("data").decode()
+    try:
+        with zipfile.ZipFile(model_path) as z:
+            data = z.read("data").decode()
+    except (zipfile.BadZipFile, KeyError, UnicodeDecodeError) as e:
+        raise ValueError(f"{model_path}: not a Stable-Baselines3 model (.zip with its data, as train saves: {type(e).__name__})") from None
     if '"cost_limit"' in data:
         return SACLag.load(model_path, device="cpu")
     if '"n_epochs"' in data:
@@ -86,9 +89,6 @@ def deterministic_actor(model):
 
 
 def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict | None = None) -> Path:
-    import onnx
-    import torch
-
     model_path, out_path = Path(model_path), Path(out_path)
     if not model_path.is_file():
         raise FileNotFoundError(f"{model_path}: no such model")
@@ -99,8 +99,18 @@ def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict
     # every setting written out: a reader never fills in defaults that may since have changed
     world_config = json.loads(json.dumps(WorldConfig.from_any(world_config or load_world_config(model_path) or {}).to_dict()))
 
+    from companion.atomic import atomic_path
+
     actor = deterministic_actor(model)
-    out_path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out_path) as tmp:
+        _export_to(actor, obs_size, tmp, world_config, model_path)
+    return out_path
+
+
+def _export_to(actor, obs_size: int, out_path: Path, world_config: dict, model_path: Path) -> None:
+    import onnx
+    import torch
+
     dummy = torch.zeros(1, obs_size, dtype=torch.float32)
     torch.onnx.export(
         actor,
@@ -123,7 +133,6 @@ def export_onnx(model_path: str | Path, out_path: str | Path, world_config: dict
         entry = m.metadata_props.add()
         entry.key, entry.value = k, v
     onnx.save(m, str(out_path))
-    return out_path
 
 
 def lean_graph(model, check_batches: tuple[int, ...] = (1, 7, 64)):

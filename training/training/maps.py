@@ -51,10 +51,10 @@ class DepthMap:
         extra = {}
         if self.origin_lat is not None and self.origin_lon is not None:
             extra = {"origin_lat": np.float64(self.origin_lat), "origin_lon": np.float64(self.origin_lon)}
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(
-            path, depth=self.depth.astype(np.float32), resolution_m=np.float64(self.resolution_m), name=np.str_(self.name), **extra
-        )
+        from companion.atomic import atomic_path
+
+        with atomic_path(path, suffix=".npz") as tmp:
+            np.savez_compressed(tmp, depth=self.depth.astype(np.float32), resolution_m=np.float64(self.resolution_m), name=np.str_(self.name), **extra)
 
 
 class MapFormatError(ValueError):
@@ -63,8 +63,13 @@ class MapFormatError(ValueError):
 
 def load_map(path: str | Path) -> DepthMap:
     """Read one map file, with errors that name the file and what is wrong."""
+    import zipfile
+
     path = Path(path)
     try:
+        with open(path, "rb") as f:
+            if f.read(2) != b"PK":  # np.load would call it "pickled data"
+                raise MapFormatError(f"{path}: not a .npz map (not a zip archive; maps come from generate-maps, import-survey or `companion survey`)")
         with np.load(path, allow_pickle=False) as f:
             keys = set(f.files)
             if "depth" not in keys or "resolution_m" not in keys:
@@ -74,7 +79,7 @@ def load_map(path: str | Path) -> DepthMap:
             name = str(f["name"]) if "name" in keys else path.stem
             lat = float(f["origin_lat"]) if "origin_lat" in keys else None
             lon = float(f["origin_lon"]) if "origin_lon" in keys else None
-    except (OSError, ValueError) as e:
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
         if isinstance(e, MapFormatError):
             raise
         raise MapFormatError(f"{path}: not a readable .npz map ({e})") from e

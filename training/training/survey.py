@@ -35,30 +35,38 @@ def read_survey_csv(path: str | Path) -> tuple[str, np.ndarray]:
         f = open(path, newline="")
     except OSError as e:
         raise SurveyError(f"{path}: cannot read ({e.strerror})") from e
-    with f:
-        reader = csv.reader(f)
+    try:
+        return _read_csv(path, f)
+    except UnicodeDecodeError:
+        raise SurveyError(f"{path}: not a text CSV (x,y,depth or lat,lon,depth) nor a map (.npz)") from None
+    finally:
+        f.close()
+
+
+def _read_csv(path: Path, f) -> tuple[str, np.ndarray]:
+    reader = csv.reader(f)
+    try:
+        header = [h.strip().lower() for h in next(reader)]
+    except StopIteration:
+        raise SurveyError(f"{path}: empty file") from None
+    if {"x", "y", "depth"} <= set(header):
+        kind, cols = "xy", ("x", "y", "depth")
+    elif {"lat", "lon", "depth"} <= set(header):
+        kind, cols = "latlon", ("lat", "lon", "depth")
+    else:
+        raise SurveyError(f"{path}: line 1: header must name x,y,depth or lat,lon,depth; got {','.join(header)}")
+    idx = [header.index(c) for c in cols]
+    rows = []
+    for lineno, row in enumerate(reader, start=2):
+        if not row or all(not c.strip() for c in row):
+            continue
         try:
-            header = [h.strip().lower() for h in next(reader)]
-        except StopIteration:
-            raise SurveyError(f"{path}: empty file") from None
-        if {"x", "y", "depth"} <= set(header):
-            kind, cols = "xy", ("x", "y", "depth")
-        elif {"lat", "lon", "depth"} <= set(header):
-            kind, cols = "latlon", ("lat", "lon", "depth")
-        else:
-            raise SurveyError(f"{path}: line 1: header must name x,y,depth or lat,lon,depth; got {','.join(header)}")
-        idx = [header.index(c) for c in cols]
-        rows = []
-        for lineno, row in enumerate(reader, start=2):
-            if not row or all(not c.strip() for c in row):
-                continue
-            try:
-                vals = [float(row[i]) for i in idx]
-            except (IndexError, ValueError):
-                raise SurveyError(f"{path}: line {lineno}: expected numbers in columns {','.join(cols)}, got {row!r}") from None
-            if not all(math.isfinite(v) for v in vals):
-                raise SurveyError(f"{path}: line {lineno}: non-finite value {row!r}")
-            rows.append(vals)
+            vals = [float(row[i]) for i in idx]
+        except (IndexError, ValueError):
+            raise SurveyError(f"{path}: line {lineno}: expected numbers in columns {','.join(cols)}, got {row!r}") from None
+        if not all(math.isfinite(v) for v in vals):
+            raise SurveyError(f"{path}: line {lineno}: non-finite value {row!r}")
+        rows.append(vals)
     if len(rows) < 3:
         raise SurveyError(f"{path}: need at least 3 survey points, found {len(rows)}")
     return kind, np.asarray(rows, dtype=np.float64)

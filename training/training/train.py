@@ -170,8 +170,15 @@ class TrainConfig:
 
     @classmethod
     def load(cls, path: str | Path, **overrides) -> "TrainConfig":
-        with open(path) as f:
-            raw = yaml.safe_load(f) or {}
+        try:
+            with open(path) as f:
+                raw = yaml.safe_load(f) or {}
+        except UnicodeDecodeError:
+            raise ValueError(f"{path}: not a text file (a training config is YAML)") from None
+        except yaml.YAMLError as e:
+            raise ValueError(f"{path}: not valid YAML ({e})") from None
+        if not isinstance(raw, dict):
+            raise ValueError(f"{path}: expected a mapping of settings, got {type(raw).__name__}")
         raw.update({k: v for k, v in overrides.items() if v is not None})
         return cls.from_dict(raw, where=str(path))
 
