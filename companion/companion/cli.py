@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .cliargs import int_at_least, number, onnx_policy, run_dir, writable_output
+from .cliargs import int_at_least, number, onnx_policy, run_dir, run_log, writable_output
 
 
 def _mission_or_report(path: str):
@@ -166,7 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
     sv.add_argument("--min-confidence", type=number(0, 1), default=0.05, help="cells below this confidence are unknown (NaN)")
     sv.set_defaults(func=cmd_survey)
     gn = sub.add_parser("gnss-noise", help="the GNSS fix-to-fix position error a run's log shows (the simulator's gnss_noise_m)")
-    gn.add_argument("run_dir", type=run_dir)
+    gn.add_argument("run_dir", type=run_log)
     gn.set_defaults(func=cmd_gnss_noise)
     st = sub.add_parser("status", help="one screen: link, GNSS fix, echosounder rate and jitter, failsafes, parameters")
     st.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
@@ -194,7 +194,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as e:  # argparse: --help (0) or a bad argument (2, its message printed)
+        return e.code if isinstance(e.code, int) else 2
     try:
         return args.func(args)
     except (FileNotFoundError, ValueError) as e:

@@ -76,13 +76,18 @@ def onnx_policy(text: str) -> str:
     return text
 
 
-def run_dir(text: str) -> str:
+def run_dir(text: str, need: tuple[str, ...] = ("settings.json", "samples.csv")) -> str:
     """A run directory ``companion run`` wrote (settings.json and samples.csv)."""
     p = Path(existing_dir(text))
-    missing = [n for n in ("settings.json", "samples.csv") if not (p / n).is_file()]
+    missing = [n for n in need if not (p / n).is_file()]
     if missing:
         raise argparse.ArgumentTypeError(f"{text}: not a run directory of `companion run` (no {' or '.join(missing)})")
     return text
+
+
+def run_log(text: str) -> str:
+    """A run directory with its samples.csv (all that reading the log needs)."""
+    return run_dir(text, ("samples.csv",))
 
 
 def writable_output(text: str) -> str:

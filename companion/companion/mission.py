@@ -19,6 +19,7 @@ import yaml
 
 from .belief import BeliefConfig
 from .escape import MISSION_DEFAULT, EscapeConfig
+from .route import RouteConfig
 from .geo import LocalFrame
 
 LINK_RE = re.compile(r"^(serial://(?P<dev>[^:]+)(:(?P<baud>\d+))?|(?P<net>udpin|udpout|tcp)://(?P<host>[^:]+):(?P<port>\d+))$")
@@ -88,6 +89,9 @@ class Mission:
     escape: EscapeConfig = MISSION_DEFAULT
     """A detour target when the boat has stopped moving (companion.escape);
     ``escape: off`` in the file turns it off."""
+    route: RouteConfig = RouteConfig()
+    """Route planning on the prior map (companion.route): on when the mission
+    has a ``prior_map`` unless ``route: off``; a mapping tunes it."""
 
 HEADING_SOURCES = ("auto", "compass", "gnss")
 
@@ -110,6 +114,7 @@ ALLOWED = {
     "gcs_forward",
     "heading_source",
     "escape",
+    "route",
 }
 BELIEF_KEYS = {"cell_size_m", "lengthscale_m", "sigma_sbes_m", "prior_mean_m", "prior_var", "delta", "extrapolation_step_m", "extrapolation_confidence"}
 
@@ -329,6 +334,7 @@ def load_mission(path: str | Path) -> Mission:
     if heading_source not in HEADING_SOURCES:
         problems.append(f"heading_source: expected one of {', '.join(HEADING_SOURCES)}, got {heading_source!r}")
     escape = parse_escape(raw.get("escape", None), problems)
+    route = parse_route(raw.get("route", None), problems, has_prior="prior_map" in raw and raw["prior_map"] is not None)
     log_dir = raw.get("log_dir", "runs/missions")
     if not isinstance(log_dir, str):
         problems.append(f"log_dir: expected a directory path, got {log_dir!r}")
@@ -367,7 +373,38 @@ def load_mission(path: str | Path) -> Mission:
         gcs_forward=gcs,
         heading_source=heading_source,
         escape=escape,
+        route=route,
     )
+
+
+def parse_route(raw: Any, problems: list[str], has_prior: bool) -> RouteConfig:
+    """The mission's ``route``: absent for on-with-the-defaults when there is a prior
+    map (off without one), ``off`` for none, or a mapping of RouteConfig's fields."""
+    if raw is False or (isinstance(raw, str) and raw.strip().lower() == "off"):
+        return RouteConfig()
+    if raw is None or raw is True or (isinstance(raw, str) and raw.strip().lower() == "on"):
+        if raw is not None and not has_prior:
+            problems.append("route: needs a prior_map to plan on")
+        return RouteConfig(enabled=has_prior)
+    names = {f.name for f in dataclasses.fields(RouteConfig)} - {"enabled"}
+    if not isinstance(raw, dict):
+        problems.append(f"route: expected on, off or a mapping of {', '.join(sorted(names))}; got {raw!r}")
+        return RouteConfig()
+    if not has_prior:
+        problems.append("route: needs a prior_map to plan on")
+    for k in sorted(set(raw) - names):
+        problems.append(f"route.{k}: unknown field (known: {', '.join(sorted(names))})")
+    ints = {"replan_every", "lookahead_cells"}
+    vals = {}
+    for k in names & set(raw):
+        v = _number(raw, k, "route.", problems, lo=0)
+        if v is not None:
+            vals[k] = int(v) if k in ints else v
+    try:
+        return RouteConfig(enabled=has_prior, **vals)
+    except ValueError as e:
+        problems.append(f"route: {e}")
+        return RouteConfig()
 
 
 def parse_escape(raw: Any, problems: list[str]) -> EscapeConfig:

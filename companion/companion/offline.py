@@ -15,6 +15,7 @@ from .belief import BeliefConfig, GPBelief
 from .escape import EscapeConfig
 from .pilot import Pilot, PilotInputs
 from .priormap import load_prior_map
+from .route import RouteConfig
 from .policy import OnnxPolicy
 from .runlog import read_samples
 
@@ -32,11 +33,13 @@ def replay(run_dir: str | Path, policy: str | Path | None = None) -> dict:
     st = _settings(run_dir)
     pol = OnnxPolicy(policy or run_dir / "policy.onnx")
     prior = None
+    prior_conf = None
     if st.get("prior_map"):
         p = load_prior_map(run_dir / st["prior_map"])
-        prior = (p.depth, p.resolution_m)
+        prior, prior_conf = (p.depth, p.resolution_m), p.confidence
     escape = EscapeConfig(**st["escape"]) if st.get("escape") else None  # runs logged before 2026-12-17 had none
-    pilot = Pilot(pol, BeliefConfig(**st["belief"]), tuple(st["area_m"]), st["depth_limit_m"], tuple(st["target_xy"]), prior, escape)
+    route = RouteConfig(**st["route"]) if st.get("route") else None  # runs logged before routes had none
+    pilot = Pilot(pol, BeliefConfig(**st["belief"]), tuple(st["area_m"]), st["depth_limit_m"], tuple(st["target_xy"]), prior, escape, route, prior_conf)
     rows = read_samples(run_dir)
     if not rows:
         raise ValueError(f"{run_dir}: samples.csv holds no samples")

@@ -14,6 +14,7 @@ import numpy as np
 
 from .belief import BeliefConfig, GPBelief
 from .escape import EscapeConfig, StuckEscape
+from .route import RouteConfig, RoutePlanner, chart_on_grid
 from .plane import PlaneConfig, ReadingPlane
 from .observation import FrameStack, build_frame, observation_config_of
 from .policy import OnnxPolicy
@@ -119,6 +120,8 @@ class PilotStep:
     heading_source: str  # "compass", "gnss" (course over ground) or "dead-reckoned"
     escaping: bool = False  # the policy is shown a turned target (companion.escape)
     escape_started: bool = False  # ... since this sample
+    routing: bool = False  # the policy is shown a waypoint of the route (companion.route)
+    waypoint_xy: tuple[float, float] | None = None  # the route's waypoint, while there is a route
 
 
 class Pilot:
@@ -131,9 +134,14 @@ class Pilot:
         target_xy: tuple[float, float],
         prior_depth: tuple[np.ndarray, float] | None = None,
         escape: EscapeConfig | None = None,
+        route: RouteConfig | None = None,
+        prior_confidence: np.ndarray | None = None,
     ):
         """``escape``: a detour target when the boat has stopped moving
-        (companion.escape; None or stuck_s 0: never)."""
+        (companion.escape; None or stuck_s 0: never). ``route``: plan on the
+        prior map (``prior_depth``, with ``prior_confidence`` per map cell if
+        it has one) and show the policy waypoints (companion.route; None or
+        not enabled: never)."""
         wc = policy.world_config or {}
         self.policy = policy
         self.dt_s = float(wc.get("dt_s", 0.2))
@@ -147,6 +155,10 @@ class Pilot:
         self.frames = FrameStack(self.obs_cfg, 1)
         self.target = np.array([target_xy], dtype=np.float64)
         self.escape = StuckEscape(escape, 1) if escape is not None and escape.enabled else None
+        self.route = None
+        if route is not None and route.enabled and prior_depth is not None:
+            self.route = RoutePlanner(route, 1, shape, cs, depth_limit_m)
+            self.route.set_chart(slice(None), *chart_on_grid(prior_depth[0], prior_depth[1], prior_confidence, shape, cs))
         self.first_us: int | None = None  # the first sample's time (the escape's clock)
         self.heading = 0.0  # unknown until the boat first moves
         self.heading_known = False
@@ -206,12 +218,21 @@ class Pilot:
                 self.plane.update(np.array([reading[:2]]), np.array([self.depth]))
         here = np.array([xy], dtype=np.float64)
         target, escaping, started = self.target, False, False
+        routing, waypoint = False, None
+        if self.route is not None and np.isfinite(here).all():
+            if reading is not None and math.isfinite(reading[0]) and math.isfinite(reading[2]):
+                self.route.note_readings(np.array([reading[:2]]), np.array([reading[2]]))
+            mean, conf = (self.belief.mean, self.belief.confidence) if self.belief is not None else (self.route.chart_depth, np.zeros_like(self.route.chart_conf))
+            target = self.route.target(here, self.target, mean, conf)
+            routing = bool((target != self.target).any())
+            if np.isfinite(self.route.waypoint[0]).all():
+                waypoint = (float(self.route.waypoint[0, 0]), float(self.route.waypoint[0, 1]))
         if self.escape is not None and np.isfinite(here).all():  # without a position it waits
             if self.first_us is None:  # its clock starts at the first known position
                 self.first_us = int(time_us)
                 self.escape.reset(0.0, here)
             before = int(self.escape.escapes[0])
-            target = self.escape.target((time_us - self.first_us) * 1e-6, here, self.target)
+            target = self.escape.target((time_us - self.first_us) * 1e-6, here, target)
             escaping, started = bool(self.escape.escaping[0]), int(self.escape.escapes[0]) > before
         frame = build_frame(
             self.obs_cfg,
@@ -228,7 +249,7 @@ class Pilot:
         obs = (self.frames.reset(frame) if self.prev is None else self.frames.push(frame))[0]
         self.prev = (time_us, speed_mps, self.heading, yaw_rate)
         action = np.clip(self.policy(obs[None])[0], -1.0, 1.0) if np.isfinite(obs).all() else np.zeros(2)
-        return PilotStep(obs, action, self.heading, source, escaping, started)
+        return PilotStep(obs, action, self.heading, source, escaping, started, routing, waypoint)
 
     def commit(self, action: np.ndarray) -> None:
         """The action actually sent (it is the next observation's previous action)."""

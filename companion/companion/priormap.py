@@ -30,6 +30,9 @@ class PriorMap:
     resolution_m: float
     origin: tuple[float, float] | None
     """(lat, lon) of the lower-left corner, if the file says."""
+    confidence: np.ndarray | None = None
+    """(H, W) in [0, 1], how well each cell is known, if the file says
+    (``companion survey`` and ``companion lake merge`` write it)."""
 
     def depth_at(self, xy: tuple[float, float]) -> float:
         """The map's depth in the cell holding ``xy`` (NaN off the map)."""
@@ -52,6 +55,7 @@ def load_prior_map(path: str | Path) -> PriorMap:
             origin = None
             if "origin_lat" in keys and "origin_lon" in keys:
                 origin = (float(f["origin_lat"]), float(f["origin_lon"]))
+            confidence = np.asarray(f["confidence"], dtype=np.float64) if "confidence" in keys else None
     except PriorMapError:
         raise
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
@@ -62,7 +66,9 @@ def load_prior_map(path: str | Path) -> PriorMap:
         raise PriorMapError(f"{path}: resolution_m must be one number > 0 (metres per cell), got {res.tolist()!r}")
     if origin is not None and not (-90 <= origin[0] <= 90 and -180 <= origin[1] <= 180):
         raise PriorMapError(f"{path}: origin_lat/origin_lon ({origin[0]}, {origin[1]}) are not a latitude and longitude")
-    return PriorMap(depth.astype(np.float64), float(res), origin)
+    if confidence is not None and confidence.shape != depth.shape:
+        raise PriorMapError(f"{path}: confidence has shape {confidence.shape}, depth {depth.shape}: they must match")
+    return PriorMap(depth.astype(np.float64), float(res), origin, confidence)
 
 
 def prior_map_problems(path: Path, frame, belief_cell_m: float | None, target_xy, shallow_m: float | None) -> list[str]:

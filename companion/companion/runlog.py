@@ -38,6 +38,9 @@ BASE_COLUMNS = [
     "action_u",
     "action_w",
     "escaping",
+    "routing",
+    "waypoint_x_m",
+    "waypoint_y_m",
     "compute_ms",
     "fw_command_latency_ms",
 ]

@@ -39,8 +39,11 @@ class MissionRun:
         prior = None
         if mission.prior_map is not None:
             p = load_prior_map(mission.prior_map)  # checked by load_mission already
-            prior = (p.depth, p.resolution_m)
-        self.pilot = Pilot(OnnxPolicy(mission.policy), mission.belief, mission.area_m, mission.depth_limit_m, mission.target_xy, prior, mission.escape)
+            prior, prior_conf = (p.depth, p.resolution_m), p.confidence
+        else:
+            prior_conf = None
+        self.pilot = Pilot(OnnxPolicy(mission.policy), mission.belief, mission.area_m, mission.depth_limit_m, mission.target_xy, prior, mission.escape, mission.route, prior_conf)
+        self.routing = False
         self.dt_s = self.pilot.dt_s
         self.obs_cfg = self.pilot.obs_cfg
         self.log = RunLog(mission.log_dir, self.obs_cfg.feature_names, self.obs_cfg.n_frames)
@@ -218,6 +221,14 @@ class MissionRun:
         compass = inputs.compass_deg
         step = self.pilot.step_on(inputs)
         obs = step.obs
+        if step.routing != self.routing:
+            self.routing = step.routing
+            wp = step.waypoint_xy
+            self.log.event(
+                f"route: the way to the target bends around what the prior map shows: the policy is shown waypoints along it (first at {wp[0]:.1f}, {wp[1]:.1f} m)"
+                if step.routing
+                else "route: the way ahead is straight: the policy is shown the target"
+            )
         if step.escape_started:
             e = m.escape
             self.log.event(f"no {e.move_m:g} m of progress in {e.stuck_s:g} s: the policy is shown the target turned {e.angle_deg:g} deg for {e.escape_s:g} s")
@@ -257,6 +268,9 @@ class MissionRun:
                 "action_u": repr(float(action[0])),
                 "action_w": repr(float(action[1])),
                 "escaping": int(step.escaping),
+                "routing": int(step.routing),
+                "waypoint_x_m": repr(step.waypoint_xy[0]) if step.waypoint_xy else "nan",
+                "waypoint_y_m": repr(step.waypoint_xy[1]) if step.waypoint_xy else "nan",
                 "compute_ms": f"{compute_ms:.3f}",
                 "fw_command_latency_ms": f"{s.command_latency_us / 1e3:.2f}",
             },
@@ -327,6 +341,7 @@ def save_settings(run_dir, m: Mission) -> None:
         "shallow_limit_m": m.shallow_limit_m,
         "belief": dataclasses.asdict(m.belief),
         "escape": dataclasses.asdict(m.escape),
+        "route": dataclasses.asdict(m.route),
         "prior_map": None,
     }
     if m.prior_map is not None:

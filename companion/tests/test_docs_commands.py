@@ -29,6 +29,8 @@ def commands():
                 continue
             indented = line.startswith("    ") and not line.strip().startswith(("|", "-", "*"))
             text = line.strip()
+            if text.startswith("tools/") and not text.split()[0].endswith((".py", ".sh")):
+                continue  # a folder in a layout listing, not a command
             if (in_block or indented) and text.startswith(PREFIXES):
                 text = text.split("  #")[0].strip()  # drop trailing comments
                 found.append((doc.name, text))
@@ -46,10 +48,32 @@ def test_the_docs_show_commands():
     assert len(COMMANDS) > 15
 
 
+def without_file_checks(parser):
+    """The parser with its file-checking argument types off: the docs name files a
+    reader has (RUN_DIR, their maps, runs/train/<run>/...) that this checkout may not;
+    option names and number rules are what is checked here."""
+    from companion import cliargs
+
+    file_types = {cliargs.existing_file, cliargs.existing_dir, cliargs.onnx_policy, cliargs.run_dir, cliargs.run_log, cliargs.writable_output}
+    for action in parser._actions:
+        if action.__class__.__name__ == "_SubParsersAction":
+            for sub in action.choices.values():
+                without_file_checks(sub)
+        elif action.type in file_types or getattr(action.type, "__name__", "") in ("map_dir", "policy_or_baseline"):
+            action.type = None
+    return parser
+
+
 def check_cli(parser, args, doc, cmd):
+    parser = without_file_checks(parser)
     subcommands = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction").choices
     if args and args[0].startswith("<"):
         return  # "<command>": a placeholder in prose
+    if args == ["--help"]:
+        assert parser.format_help()  # renders (a stray % in a help string raises here)
+        for sub in subcommands.values():
+            sub.format_help()
+        return
     if len(args) == 1:  # a subcommand named in prose
         assert args[0] in subcommands, f"{doc}: `{cmd}`: no such subcommand"
         return

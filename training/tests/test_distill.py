@@ -78,4 +78,4 @@ def test_distill_refuses_a_student_of_the_teachers_variant_and_a_missing_teacher
     assert cli(["distill", "--teacher", str(teacher), "--variant", "privileged", "--out", str(tmp_path / "s"), "--val-maps", str(lake_dir)]) == 2
     assert "nothing to distil" in capsys.readouterr().err
     assert cli(["distill", "--teacher", str(tmp_path / "none.zip"), "--out", str(tmp_path / "s")]) == 2
-    assert "not found" in capsys.readouterr().err
+    assert "argument --teacher: no such file" in capsys.readouterr().err

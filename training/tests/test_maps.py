@@ -39,8 +39,11 @@ def test_map_file_round_trip_and_clear_errors(tmp_path):
     with pytest.raises(MapFormatError, match="resolution_m"):
         load_map(tmp_path / "bad.npz")
     (tmp_path / "junk.npz").write_text("not a zip")
-    with pytest.raises(MapFormatError, match="not a readable"):
+    with pytest.raises(MapFormatError, match="not a .npz map .not a zip archive"):  # not numpy's "pickled data"
         load_map(tmp_path / "junk.npz")
+    (tmp_path / "torn.npz").write_bytes(b"PK\x03\x04 cut short")
+    with pytest.raises(MapFormatError, match="not a readable"):
+        load_map(tmp_path / "torn.npz")
     np.savez(tmp_path / "flat.npz", depth=np.zeros(5), resolution_m=0.1)
     with pytest.raises(MapFormatError, match="2-D"):
         load_map(tmp_path / "flat.npz")

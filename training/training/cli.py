@@ -530,7 +530,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as e:  # argparse: --help (0) or a bad argument (2, its message printed)
+        return e.code if isinstance(e.code, int) else 2
     try:
         return args.func(args)
     except (FileNotFoundError, ValueError) as e:

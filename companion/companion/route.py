@@ -1,0 +1,254 @@
+"""Route planning on what the boat knows of the lake: a shortest path to the
+target over a chart (a prior map from earlier missions, ``companion.lakememory``,
+merged with the live belief), and a waypoint along it shown to the policy in
+place of the target -- the same hook the stuck-boat escape uses, so the policy
+is unchanged.
+
+One class for N boats, run alike by the companion (N = 1, ``companion.pilot``)
+and the simulator (``training.world``, ``evaluate --prior``). Per boat and
+cell of the belief grid, a cost:
+
+- 1, plus ``unknown_cost * (1 - c)`` for how little is known (c: the chart's
+  confidence merged with the belief's, ``1 - (1 - c_prior)(1 - c_belief)``);
+- plus ``band_cost * c * (metres outside the comfortable band)``;
+- plus ``unsafe_cost`` where a known cell (c >= ``known_confidence``) is
+  deeper than ``L_d - unsafe_margin_m`` or shallower than ``shallow_m``, and
+  where a reading beyond those limits was taken (with its neighbours; kept
+  for the mission), and a clearance cost falling off within
+  ``clearance_m`` of such cells.
+
+Nothing is forbidden, so a boat in a bad cell still has a way out. The cost
+to go from every cell is one Dijkstra from the target (scipy's ``csgraph``,
+8-connected, each edge its length times the mean of its cells' costs), every
+``replan_every`` samples. The waypoint is the cell ``lookahead_cells`` steps
+down the cost to go; while the route is nearly straight (at most
+``straight_factor`` times the straight line plus 1 m) the policy sees the
+true target. A feasibility probe on the project's code found the true map's
+route lifting the shipped policy from 53.5 % to 81.5 % success on the unseen
+lakes at the same depth-break rate; planning on the live belief alone did
+not pay (it traded timeouts for depth breaks), which is why the planner runs
+only when the mission has a prior map.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RouteConfig:
+    enabled: bool = False
+    """Plan at all (the companion turns it on for a mission with a prior map)."""
+    replan_every: int = 2
+    """Samples between plans (0.4 s at 5 Hz)."""
+    lookahead_cells: int = 14
+    """The waypoint: this many cell steps down the cost to go."""
+    straight_factor: float = 1.08
+    """A route no longer than this times the straight line (plus 1 m) shows the true target."""
+    band_low: float = 0.3
+    """The comfortable band's shallow edge, a fraction of L_d (0.9 m of 3 m)."""
+    band_high: float = 0.57
+    """... and its deep edge (1.7 m of 3 m)."""
+    unknown_cost: float = 0.3
+    band_cost: float = 3.0
+    unsafe_cost: float = 30.0
+    unsafe_margin_m: float = 0.8
+    """A known cell deeper than L_d minus this is unsafe."""
+    shallow_m: float = 0.5
+    """... and one shallower than this."""
+    known_confidence: float = 0.3
+    clearance_m: float = 4.0
+    clearance_cost: float = 8.0
+    hazard_margin_m: float = 0.6
+    """A reading deeper than L_d minus this (or shallower than ``shallow_m`` - 0.05) marks its cell and neighbours unsafe."""
+
+    def __post_init__(self) -> None:
+        problems = []
+        if self.replan_every < 1 or self.lookahead_cells < 1:
+            problems.append("replan_every and lookahead_cells must be >= 1")
+        if not 0 <= self.band_low < self.band_high <= 1:
+            problems.append("need 0 <= band_low < band_high <= 1")
+        if not self.straight_factor >= 1:
+            problems.append("straight_factor must be >= 1")
+        for name in ("unknown_cost", "band_cost", "unsafe_cost", "clearance_cost", "clearance_m", "unsafe_margin_m", "shallow_m", "hazard_margin_m"):
+            if not getattr(self, name) >= 0:
+                problems.append(f"{name} must be >= 0")
+        if problems:
+            raise ValueError("RouteConfig: " + "; ".join(problems))
+
+
+def chart_on_grid(depth: np.ndarray, resolution_m: float, confidence: np.ndarray | None, shape: tuple[int, int], cell_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """A map (its own resolution, a divisor of ``cell_m``) as (depth, confidence) on the
+    belief grid: per belief cell the mean of the map's known cells, and their mean confidence."""
+    k = int(round(cell_m / resolution_m))
+    if k < 1 or abs(cell_m / resolution_m - k) > 1e-6:
+        raise ValueError(f"chart resolution {resolution_m} m must divide the belief cell {cell_m} m")
+    h, w = shape
+    d = np.full((h * k, w * k), np.nan)
+    c = np.zeros((h * k, w * k))
+    src = np.where(np.isfinite(depth) & (depth > 0), depth, np.nan)[: h * k, : w * k]
+    d[: src.shape[0], : src.shape[1]] = src
+    conf = np.isfinite(src).astype(np.float64) if confidence is None else np.where(np.isfinite(src), np.asarray(confidence, dtype=np.float64)[: src.shape[0], : src.shape[1]], 0.0)
+    c[: conf.shape[0], : conf.shape[1]] = conf
+    with np.errstate(invalid="ignore"):
+        known = np.isfinite(d).reshape(h, k, w, k).sum(axis=(1, 3))
+        dsum = np.nan_to_num(d).reshape(h, k, w, k).sum(axis=(1, 3))
+        cells = np.where(known > 0, dsum / np.maximum(known, 1), np.nan)
+    return cells, c.reshape(h, k, w, k).mean(axis=(1, 3))
+
+
+class RoutePlanner:
+    """Waypoints for N boats on grids of ``shape`` cells of ``cell_m``."""
+
+    def __init__(self, cfg: RouteConfig, n: int, shape: tuple[int, int], cell_m: float, depth_limit_m: float):
+        from scipy.sparse import csr_matrix
+
+        self.cfg, self.n, self.shape, self.cell_m, self.L = cfg, int(n), tuple(shape), float(cell_m), float(depth_limit_m)
+        h, w = self.shape
+        self.chart_depth = np.full((self.n, h, w), np.nan)
+        self.chart_conf = np.zeros((self.n, h, w))
+        self.has_chart = np.zeros(self.n, dtype=bool)
+        self.hazard = np.zeros((self.n, h, w), dtype=bool)
+        self.cost_to_go = np.full((self.n, h, w), np.inf)
+        self.steps = np.zeros(self.n, dtype=np.int64)
+        self.waypoint = np.full((self.n, 2), np.nan)
+        self.route_m = np.full(self.n, np.nan)
+        self.plans = 0
+        # The 8-connected grid's edges, built once: only their weights change per plan.
+        ii, jj = np.meshgrid(np.arange(h), np.arange(w), indexing="ij")
+        a_list, b_list, length = [], [], []
+        for di, dj in ((0, 1), (1, 0), (1, 1), (1, -1)):
+            i2, j2 = ii + di, jj + dj
+            ok = (i2 < h) & (j2 >= 0) & (j2 < w)
+            a_list.append((ii * w + jj)[ok])
+            b_list.append((i2 * w + j2)[ok])
+            length.append(np.full(int(ok.sum()), self.cell_m * np.hypot(di, dj)))
+        a, b, ln = np.concatenate(a_list), np.concatenate(b_list), np.concatenate(length)
+        self._edge_a = np.concatenate([a, b])  # both directions
+        self._edge_b = np.concatenate([b, a])
+        self._edge_len = np.concatenate([ln, ln])
+        self._csr = csr_matrix
+        self._neighbours = np.array([(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj])
+
+    # -------------------------------------------------------------- charts
+    def set_chart(self, boats: np.ndarray | slice, depth: np.ndarray, confidence: np.ndarray) -> None:
+        """The prior chart (on the belief grid) of the boats selected."""
+        self.chart_depth[boats] = depth
+        self.chart_conf[boats] = np.clip(np.nan_to_num(confidence), 0.0, 1.0) * np.isfinite(depth)
+        self.has_chart[boats] = True
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        sel = slice(None) if mask is None else np.asarray(mask, dtype=bool)
+        self.hazard[sel] = False
+        self.cost_to_go[sel] = np.inf
+        self.steps[sel] = 0
+        self.waypoint[sel] = np.nan
+        self.route_m[sel] = np.nan
+
+    def clear_chart(self, mask: np.ndarray | None = None) -> None:
+        sel = slice(None) if mask is None else np.asarray(mask, dtype=bool)
+        self.chart_depth[sel] = np.nan
+        self.chart_conf[sel] = 0.0
+        self.has_chart[sel] = False
+
+    def note_readings(self, xy: np.ndarray, depth_m: np.ndarray) -> None:
+        """A reading beyond the limits marks its cell and the cells around it unsafe for the mission."""
+        c = self.cfg
+        xy = np.asarray(xy, dtype=np.float64).reshape(self.n, 2)
+        z = np.asarray(depth_m, dtype=np.float64).reshape(self.n)
+        bad = np.isfinite(z) & np.isfinite(xy).all(axis=1) & ((z > self.L - c.hazard_margin_m) | (z < c.shallow_m - 0.05))
+        h, w = self.shape
+        for b in np.flatnonzero(bad):
+            i, j = int(xy[b, 1] // self.cell_m), int(xy[b, 0] // self.cell_m)
+            self.hazard[b, max(i - 1, 0) : i + 2, max(j - 1, 0) : j + 2] = True
+
+    # ---------------------------------------------------------------- plan
+    def cell_costs(self, belief_mean: np.ndarray, belief_conf: np.ndarray) -> np.ndarray:
+        """(N, H, W) cost per cell from the chart merged with the belief."""
+        from scipy import ndimage
+
+        c = self.cfg
+        bc = np.clip(np.nan_to_num(np.asarray(belief_conf, dtype=np.float64)), 0.0, 1.0)
+        conf = 1.0 - (1.0 - self.chart_conf) * (1.0 - bc)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            w_chart = self.chart_conf * (1.0 - bc)
+            depth = np.where(w_chart + bc > 0, (np.nan_to_num(self.chart_depth) * w_chart + np.asarray(belief_mean, dtype=np.float64) * bc) / (w_chart + bc), np.nan_to_num(self.chart_depth, nan=np.nan))
+        depth = np.where(np.isfinite(depth), depth, np.asarray(belief_mean, dtype=np.float64))
+        lo, hi = c.band_low * self.L, c.band_high * self.L
+        outside = np.maximum(lo - depth, 0.0) + np.maximum(depth - hi, 0.0)
+        cost = 1.0 + c.unknown_cost * (1.0 - conf) + c.band_cost * conf * outside
+        unsafe = ((conf >= c.known_confidence) & ((depth > self.L - c.unsafe_margin_m) | (depth < c.shallow_m))) | self.hazard
+        cost = cost + c.unsafe_cost * unsafe
+        if c.clearance_cost > 0 and c.clearance_m > 0:
+            for b in range(self.n):
+                if unsafe[b].any():
+                    dist = ndimage.distance_transform_edt(~unsafe[b]) * self.cell_m
+                    cost[b] += c.clearance_cost * np.clip(1.0 - dist / c.clearance_m, 0.0, None) * ~unsafe[b]
+        return cost
+
+    def plan(self, boats: np.ndarray, target_xy: np.ndarray, belief_mean: np.ndarray, belief_conf: np.ndarray) -> None:
+        """The cost to go of the boats selected (indices), one Dijkstra over their grids together."""
+        from scipy.sparse.csgraph import dijkstra
+
+        boats = np.asarray(boats, dtype=np.int64)
+        if boats.size == 0:
+            return
+        h, w = self.shape
+        cells = h * w
+        cost = self.cell_costs(belief_mean, belief_conf)[boats].reshape(len(boats), cells)
+        edge_w = self._edge_len[None, :] * 0.5 * (cost[:, self._edge_a] + cost[:, self._edge_b])
+        offset = (np.arange(len(boats)) * cells)[:, None]
+        graph = self._csr(
+            (edge_w.ravel(), ((self._edge_a[None, :] + offset).ravel(), (self._edge_b[None, :] + offset).ravel())), shape=(len(boats) * cells, len(boats) * cells)
+        )
+        t = np.asarray(target_xy, dtype=np.float64).reshape(self.n, 2)[boats]
+        ti = np.clip((t[:, 1] // self.cell_m).astype(np.int64), 0, h - 1)
+        tj = np.clip((t[:, 0] // self.cell_m).astype(np.int64), 0, w - 1)
+        dist = dijkstra(graph, directed=True, indices=(ti * w + tj + offset[:, 0]), min_only=True)
+        self.cost_to_go[boats] = dist.reshape(len(boats), h, w)
+        self.plans += 1
+
+    def target(self, xy: np.ndarray, target_xy: np.ndarray, belief_mean: np.ndarray, belief_conf: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
+        """What each boat's policy is shown: the true target, or the waypoint
+        down its route; plans for the boats due (a chart, a position), every
+        ``replan_every`` calls."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(self.n, 2)
+        target_xy = np.asarray(target_xy, dtype=np.float64).reshape(self.n, 2)
+        active = self.has_chart & np.isfinite(xy).all(axis=1)
+        if mask is not None:
+            active &= np.asarray(mask, dtype=bool)
+        out = target_xy.copy()
+        if not active.any():
+            return out
+        due = np.flatnonzero(active & (self.steps % self.cfg.replan_every == 0))
+        self.plan(due, target_xy, belief_mean, belief_conf)
+        self.steps[active] += 1
+        h, w = self.shape
+        for b in np.flatnonzero(active):
+            ctg = self.cost_to_go[b]
+            i = int(np.clip(xy[b, 1] // self.cell_m, 0, h - 1))
+            j = int(np.clip(xy[b, 0] // self.cell_m, 0, w - 1))
+            here = ctg[i, j]
+            straight = float(np.hypot(*(target_xy[b] - xy[b])))
+            self.route_m[b] = here
+            if not np.isfinite(here):
+                continue
+            path_m = 0.0
+            for _ in range(self.cfg.lookahead_cells):  # down the cost to go, 8 neighbours a step
+                nb = self._neighbours + (i, j)
+                ok = (nb[:, 0] >= 0) & (nb[:, 0] < h) & (nb[:, 1] >= 0) & (nb[:, 1] < w)
+                nb = nb[ok]
+                k = int(np.argmin(ctg[nb[:, 0], nb[:, 1]]))
+                if ctg[nb[k, 0], nb[k, 1]] >= ctg[i, j]:
+                    break  # the target's cell
+                path_m += self.cell_m * float(np.hypot(*(nb[k] - (i, j))))
+                i, j = int(nb[k, 0]), int(nb[k, 1])
+            # the route's length in metres, roughly: the cost to go of a clear, known way is its length
+            bends = here > self.cfg.straight_factor * straight + 1.0
+            wp = np.array([(j + 0.5) * self.cell_m, (i + 0.5) * self.cell_m])
+            self.waypoint[b] = wp
+            if bends and path_m > 0:
+                out[b] = wp
+        return out
