@@ -6,6 +6,8 @@
     companion survey RUN_DIR --out map.npz   the bathymetry the boat built
     companion gnss-noise RUN_DIR       the receiver's fix-to-fix position error the log shows
     companion bench --policy P.onnx    per-sample compute and memory
+    companion lake merge A.npz B.npz --out lake.npz   one prior map from earlier missions' surveys
+    companion lake show lake.npz --png coverage.png   what it knows, as a picture
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .cliargs import int_at_least, number, onnx_policy, run_dir, run_log, writable_output
+from .cliargs import existing_file, int_at_least, number, onnx_policy, run_dir, run_log, writable_output
 
 
 def _mission_or_report(path: str):
@@ -100,6 +102,36 @@ def cmd_bench(a) -> int:
         from .atomic import write_text_atomic
 
         write_text_atomic(a.json, text + "\n")
+    return 0
+
+
+def cmd_lake(a) -> int:
+    import json
+
+    from .lakememory import LakeMemoryError, coverage_png, load_lake_map, merge_maps, summary
+
+    if a.action == "merge" and not a.out:
+        print("error: lake merge needs --out", file=sys.stderr)
+        return 2
+    try:
+        if a.action == "merge":
+            lake = merge_maps(a.maps)
+            lake.save(a.out)
+            res = {"out": a.out, **summary(lake)}
+            if a.png:
+                res["png"] = str(coverage_png(lake, a.png))
+        else:
+            if len(a.maps) != 1:
+                print("error: lake show takes one map", file=sys.stderr)
+                return 2
+            lake = load_lake_map(a.maps[0])
+            res = summary(lake)
+            if a.png:
+                res["png"] = str(coverage_png(lake, a.png))
+    except LakeMemoryError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(json.dumps(res, indent=2))
     return 0
 
 
@@ -190,6 +222,12 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--samples", type=int_at_least(100), default=3000, help="samples to time (the first 50 warm up; at least 100)")
     b.add_argument("--json", type=writable_output)
     b.set_defaults(func=cmd_bench)
+    lk = sub.add_parser("lake", help="lake memory: merge earlier missions' survey maps of one lake into one prior map, or show one")
+    lk.add_argument("action", choices=["merge", "show"])
+    lk.add_argument("maps", nargs="+", type=existing_file, help="maps of the lake (companion survey or import-survey output); show: one")
+    lk.add_argument("--out", type=writable_output, help="merge: the prior map to write (.npz)")
+    lk.add_argument("--png", type=writable_output, help="a picture of the depth and how well each cell is known")
+    lk.set_defaults(func=cmd_lake)
     return p
 
 

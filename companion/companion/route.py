@@ -41,8 +41,8 @@ import numpy as np
 class RouteConfig:
     enabled: bool = False
     """Plan at all (the companion turns it on for a mission with a prior map)."""
-    replan_every: int = 2
-    """Samples between plans (0.4 s at 5 Hz)."""
+    replan_every: int = 5
+    """Samples between plans (1 s at 5 Hz; a plan costs ~1.5 ms on one boat's 50 x 50 grid)."""
     lookahead_cells: int = 14
     """The waypoint: this many cell steps down the cost to go."""
     straight_factor: float = 1.08
@@ -129,8 +129,26 @@ class RoutePlanner:
         self._edge_a = np.concatenate([a, b])  # both directions
         self._edge_b = np.concatenate([b, a])
         self._edge_len = np.concatenate([ln, ln])
-        self._csr = csr_matrix
-        self._neighbours = np.array([(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj])
+        # One block-diagonal graph for all boats, built once; a plan rewrites the weights of
+        # the boats it plans (``_perm``: CSR entry -> edge), and Dijkstra from a boat's target
+        # only walks that boat's block.
+        cells, e = h * w, len(self._edge_a)
+        offset = (np.arange(self.n) * cells)[:, None]
+        rows = (self._edge_a[None, :] + offset).ravel()
+        cols = (self._edge_b[None, :] + offset).ravel()
+        order = csr_matrix((np.arange(1, self.n * e + 1, dtype=np.float64), (rows, cols)), shape=(self.n * cells, self.n * cells))
+        self._perm = order.data.astype(np.int64) - 1
+        self._graph = order
+        self._edge_w = np.ones((self.n, e))
+        # each cell's 8 neighbours (flat index, or -1 off the grid)
+        nbr = np.full((cells, 8), -1, dtype=np.int64)
+        for k, (di, dj) in enumerate([(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj]):
+            i2, j2 = ii + di, jj + dj
+            ok = (i2 >= 0) & (i2 < h) & (j2 >= 0) & (j2 < w)
+            nbr[:, k] = np.where(ok, i2 * w + j2, -1).ravel()
+        self._nbr = nbr
+        self.ahead_cell = np.tile(np.arange(cells), (self.n, 1))  # per boat and cell: the cell lookahead_cells steps down the cost to go
+        self.ahead_m = np.zeros((self.n, cells))  # ... and how far that is along the way
 
     # -------------------------------------------------------------- charts
     def set_chart(self, boats: np.ndarray | slice, depth: np.ndarray, confidence: np.ndarray) -> None:
@@ -165,27 +183,30 @@ class RoutePlanner:
             self.hazard[b, max(i - 1, 0) : i + 2, max(j - 1, 0) : j + 2] = True
 
     # ---------------------------------------------------------------- plan
-    def cell_costs(self, belief_mean: np.ndarray, belief_conf: np.ndarray) -> np.ndarray:
-        """(N, H, W) cost per cell from the chart merged with the belief."""
+    def cell_costs(self, belief_mean: np.ndarray, belief_conf: np.ndarray, boats: np.ndarray | None = None) -> np.ndarray:
+        """(len(boats), H, W) cost per cell from the chart merged with the belief (all boats if None)."""
         from scipy import ndimage
 
         c = self.cfg
-        bc = np.clip(np.nan_to_num(np.asarray(belief_conf, dtype=np.float64)), 0.0, 1.0)
-        conf = 1.0 - (1.0 - self.chart_conf) * (1.0 - bc)
+        sel = np.arange(self.n) if boats is None else np.asarray(boats, dtype=np.int64)
+        mean = np.asarray(belief_mean, dtype=np.float64)[sel]
+        bc = np.clip(np.nan_to_num(np.asarray(belief_conf, dtype=np.float64)[sel]), 0.0, 1.0)
+        chart_conf, chart_depth = self.chart_conf[sel], self.chart_depth[sel]
+        conf = 1.0 - (1.0 - chart_conf) * (1.0 - bc)
         with np.errstate(invalid="ignore", divide="ignore"):
-            w_chart = self.chart_conf * (1.0 - bc)
-            depth = np.where(w_chart + bc > 0, (np.nan_to_num(self.chart_depth) * w_chart + np.asarray(belief_mean, dtype=np.float64) * bc) / (w_chart + bc), np.nan_to_num(self.chart_depth, nan=np.nan))
-        depth = np.where(np.isfinite(depth), depth, np.asarray(belief_mean, dtype=np.float64))
+            w_chart = chart_conf * (1.0 - bc)
+            depth = (np.nan_to_num(chart_depth) * w_chart + mean * bc) / (w_chart + bc)
+        depth = np.where(np.isfinite(depth), depth, mean)
         lo, hi = c.band_low * self.L, c.band_high * self.L
         outside = np.maximum(lo - depth, 0.0) + np.maximum(depth - hi, 0.0)
         cost = 1.0 + c.unknown_cost * (1.0 - conf) + c.band_cost * conf * outside
-        unsafe = ((conf >= c.known_confidence) & ((depth > self.L - c.unsafe_margin_m) | (depth < c.shallow_m))) | self.hazard
+        unsafe = ((conf >= c.known_confidence) & ((depth > self.L - c.unsafe_margin_m) | (depth < c.shallow_m))) | self.hazard[sel]
         cost = cost + c.unsafe_cost * unsafe
         if c.clearance_cost > 0 and c.clearance_m > 0:
-            for b in range(self.n):
-                if unsafe[b].any():
-                    dist = ndimage.distance_transform_edt(~unsafe[b]) * self.cell_m
-                    cost[b] += c.clearance_cost * np.clip(1.0 - dist / c.clearance_m, 0.0, None) * ~unsafe[b]
+            for k in range(len(sel)):
+                if unsafe[k].any():
+                    dist = ndimage.distance_transform_edt(~unsafe[k]) * self.cell_m
+                    cost[k] += c.clearance_cost * np.clip(1.0 - dist / c.clearance_m, 0.0, None) * ~unsafe[k]
         return cost
 
     def plan(self, boats: np.ndarray, target_xy: np.ndarray, belief_mean: np.ndarray, belief_conf: np.ndarray) -> None:
@@ -197,17 +218,30 @@ class RoutePlanner:
             return
         h, w = self.shape
         cells = h * w
-        cost = self.cell_costs(belief_mean, belief_conf)[boats].reshape(len(boats), cells)
-        edge_w = self._edge_len[None, :] * 0.5 * (cost[:, self._edge_a] + cost[:, self._edge_b])
-        offset = (np.arange(len(boats)) * cells)[:, None]
-        graph = self._csr(
-            (edge_w.ravel(), ((self._edge_a[None, :] + offset).ravel(), (self._edge_b[None, :] + offset).ravel())), shape=(len(boats) * cells, len(boats) * cells)
-        )
+        cost = self.cell_costs(belief_mean, belief_conf, boats).reshape(len(boats), cells)
+        self._edge_w[boats] = self._edge_len[None, :] * 0.5 * (cost[:, self._edge_a] + cost[:, self._edge_b])
+        self._graph.data[:] = self._edge_w.ravel()[self._perm]
         t = np.asarray(target_xy, dtype=np.float64).reshape(self.n, 2)[boats]
         ti = np.clip((t[:, 1] // self.cell_m).astype(np.int64), 0, h - 1)
         tj = np.clip((t[:, 0] // self.cell_m).astype(np.int64), 0, w - 1)
-        dist = dijkstra(graph, directed=True, indices=(ti * w + tj + offset[:, 0]), min_only=True)
-        self.cost_to_go[boats] = dist.reshape(len(boats), h, w)
+        dist = dijkstra(self._graph, directed=True, indices=ti * w + tj + boats * cells, min_only=True)
+        ctg = dist.reshape(self.n, cells)[boats]
+        self.cost_to_go[boats] = ctg.reshape(len(boats), h, w)
+        # where each cell leads: its neighbour lowest in the cost to go, or itself at the bottom
+        nb = np.where(self._nbr >= 0, self._nbr, np.arange(cells)[:, None])
+        around = ctg[:, nb]  # (boats, cells, 8)
+        best = np.argmin(around, axis=2)
+        lower = np.take_along_axis(around, best[..., None], axis=2)[..., 0] < ctg
+        nxt = np.where(lower, nb[np.arange(cells)[None, :], best], np.arange(cells)[None, :])
+        # and where ``lookahead_cells`` steps down it lead, from every cell (the samples between plans only look up)
+        cell = np.tile(np.arange(cells), (len(boats), 1))
+        path = np.zeros(cell.shape)
+        for _ in range(self.cfg.lookahead_cells):
+            step = np.take_along_axis(nxt, cell, axis=1)
+            path += self.cell_m * np.hypot(step // w - cell // w, step % w - cell % w)
+            cell = step
+        self.ahead_cell[boats] = cell
+        self.ahead_m[boats] = path
         self.plans += 1
 
     def target(self, xy: np.ndarray, target_xy: np.ndarray, belief_mean: np.ndarray, belief_conf: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
@@ -226,29 +260,18 @@ class RoutePlanner:
         self.plan(due, target_xy, belief_mean, belief_conf)
         self.steps[active] += 1
         h, w = self.shape
-        for b in np.flatnonzero(active):
-            ctg = self.cost_to_go[b]
-            i = int(np.clip(xy[b, 1] // self.cell_m, 0, h - 1))
-            j = int(np.clip(xy[b, 0] // self.cell_m, 0, w - 1))
-            here = ctg[i, j]
-            straight = float(np.hypot(*(target_xy[b] - xy[b])))
-            self.route_m[b] = here
-            if not np.isfinite(here):
-                continue
-            path_m = 0.0
-            for _ in range(self.cfg.lookahead_cells):  # down the cost to go, 8 neighbours a step
-                nb = self._neighbours + (i, j)
-                ok = (nb[:, 0] >= 0) & (nb[:, 0] < h) & (nb[:, 1] >= 0) & (nb[:, 1] < w)
-                nb = nb[ok]
-                k = int(np.argmin(ctg[nb[:, 0], nb[:, 1]]))
-                if ctg[nb[k, 0], nb[k, 1]] >= ctg[i, j]:
-                    break  # the target's cell
-                path_m += self.cell_m * float(np.hypot(*(nb[k] - (i, j))))
-                i, j = int(nb[k, 0]), int(nb[k, 1])
-            # the route's length in metres, roughly: the cost to go of a clear, known way is its length
-            bends = here > self.cfg.straight_factor * straight + 1.0
-            wp = np.array([(j + 0.5) * self.cell_m, (i + 0.5) * self.cell_m])
-            self.waypoint[b] = wp
-            if bends and path_m > 0:
-                out[b] = wp
+        act = np.flatnonzero(active)
+        i = np.clip((xy[act, 1] // self.cell_m).astype(np.int64), 0, h - 1)
+        j = np.clip((xy[act, 0] // self.cell_m).astype(np.int64), 0, w - 1)
+        cell = i * w + j
+        here = self.cost_to_go[act].reshape(len(act), -1)[np.arange(len(act)), cell]
+        self.route_m[act] = here
+        path_m = self.ahead_m[act, cell]
+        cell = self.ahead_cell[act, cell]
+        wp = np.stack([(cell % w + 0.5) * self.cell_m, (cell // w + 0.5) * self.cell_m], axis=1)
+        ok = np.isfinite(here)
+        self.waypoint[act[ok]] = wp[ok]
+        straight = np.hypot(*(target_xy[act] - xy[act]).T)
+        bends = ok & (here > self.cfg.straight_factor * straight + 1.0) & (path_m > 0)
+        out[act[bends]] = wp[bends]
         return out

@@ -338,3 +338,58 @@ def test_rollout_counts_escapes_and_evaluate_escape_flies_as_the_companion(lake_
     rows = list(csv.DictReader(open(j.with_suffix(".episodes.csv"))))
     assert len(rows) == 6 and sum(int(r["escapes"]) > 0 for r in rows) == res["escape"]["episodes_with_escapes"]
     assert main(["evaluate", "--policy", "baseline:band_follower", "--maps", str(lake_dir), "--episodes", "2", "--escape", "--set", "escape.angle_deg=400"]) == 2
+
+
+def test_evaluate_with_a_prior_routes_on_charts_made_as_a_user_gets_them(tiny_model, tmp_path, lake_dir):
+    """--prior true: every lake's true map as the chart; surveys:K: the merged beliefs of K
+    earlier flights of the same policy; none flies as before. Paired: the same episodes."""
+    import json
+
+    from training.cli import main
+    from training.evaluate import evaluate
+    from training.prior import merge_beliefs, parse_prior
+
+    out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
+    base, ep0 = evaluate(str(out), str(lake_dir), episodes=12, paired=True, progress=False)
+    true, ep1 = evaluate(str(out), str(lake_dir), episodes=12, paired=True, progress=False, prior="true")
+    surv, ep2 = evaluate(str(out), str(lake_dir), episodes=12, paired=True, progress=False, prior="surveys:2")
+    assert base["prior"] == "none" and true["prior"] == "true" and surv["prior"] == "surveys:2"
+    np.testing.assert_array_equal(ep0["start_xy"], ep1["start_xy"])
+    np.testing.assert_array_equal(ep0["target_xy"], ep2["target_xy"])
+    again, _ = evaluate(str(out), str(lake_dir), episodes=12, paired=True, progress=False)
+    assert again == base  # no prior: untouched by the planner's existence
+    assert parse_prior("surveys:3") == ("surveys", 3)
+    for bad in ("surveys:0", "map", "surveys:x"):
+        with pytest.raises(ValueError, match="--prior"):
+            parse_prior(bad)
+    assert main(["evaluate", "--policy", str(out), "--maps", str(lake_dir), "--episodes", "2", "--prior", "surveys", "--json", str(tmp_path / "e.json")]) == 2
+    assert not (tmp_path / "e.json").exists()
+    d, c = merge_beliefs([np.array([[1.0, 2.0]]), np.array([[3.0, 2.0]])], [np.array([[0.5, 0.0]]), np.array([[0.5, 1.0]])])
+    np.testing.assert_allclose(d, [[2.0, 2.0]])
+    np.testing.assert_allclose(c, [[0.75, 1.0]])
+    assert json.loads(json.dumps(true))["success_rate"] >= 0
+
+
+def test_the_world_and_the_pilot_show_the_same_waypoint_on_the_same_chart(lake_dir):
+    """One planner for both: a boat in the world and the companion's pilot at the same
+    place with the same chart and belief are shown the same point."""
+    from companion.route import RouteConfig, RoutePlanner
+    from training.mapset import MapSet
+    from training.prior import true_chart
+    from training.world import BoatWorld
+
+    maps = MapSet.from_dir(lake_dir)
+    w = BoatWorld(3, {"variant": "gp", "route": {"enabled": True}}, seed=0, maps=maps)
+    charts = {m: true_chart(maps, m, w.belief_shape, 1.0) for m in range(maps.n_maps)}
+    w.set_charts(charts)
+    w.reset()
+    xy = w.state.xy()
+    shown = w._frame(xy, np.zeros(3), np.zeros(3))  # builds the frame with the routed target
+    assert shown.shape[0] == 3
+    for b in range(3):
+        alone = RoutePlanner(RouteConfig(enabled=True), 1, w.belief_shape, 1.0, w.cfg.task.depth_limit_m)
+        alone.set_chart(0, *charts[int(w.map_index[b])])
+        for _ in range(2):  # the world's reset already planned once
+            t = alone.target(xy[b : b + 1], w.target_xy[b : b + 1], w.belief.mean[b : b + 1], w.belief.confidence[b : b + 1])
+        np.testing.assert_allclose(w.route.waypoint[b], alone.waypoint[0])
+        assert t.shape == (1, 2)

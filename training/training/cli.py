@@ -197,7 +197,7 @@ def cmd_evaluate(a) -> int:
             overrides = merge_config({"escape": dataclasses.asdict(MISSION_DEFAULT)}, overrides)
         if a.max_steps is not None:
             overrides["max_steps"] = a.max_steps
-        res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides, paired=a.paired)
+        res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=a.seed, config_overrides=overrides, paired=a.paired, prior=a.prior)
     except (TypeError, ValueError) as e:
         print(f"evaluate: {e}", file=sys.stderr)
         return 2
@@ -413,6 +413,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--paired",
         action="store_true",
         help="episode j drawn from (seed, j) alone: every policy run with the same maps, seed, episodes and world meets the same episodes (compare them with `compare`)",
+    )
+    v.add_argument(
+        "--prior",
+        default="none",
+        metavar="none|true|surveys:K",
+        help="route on a prior chart of each lake (companion.route): none (default, as before), true (the true map: the upper bound) or surveys:K (what K earlier missions of the policy on the lake measured)",
     )
     _world_args(v)
     v.set_defaults(func=cmd_evaluate)

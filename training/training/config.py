@@ -16,6 +16,7 @@ import yaml
 
 from companion.belief import BeliefConfig
 from companion.escape import EscapeConfig
+from companion.route import RouteConfig
 from companion.observation import VARIANTS
 from companion.plane import PlaneConfig
 
@@ -177,6 +178,10 @@ class WorldConfig:
     escape: EscapeConfig = field(default_factory=EscapeConfig)
     """A detour target for a boat that has stopped moving (companion.escape): off
     (stuck_s 0) unless set, as in training; the companion's missions turn it on."""
+    route: RouteConfig = field(default_factory=RouteConfig)
+    """Waypoints along a route planned on a prior chart (companion.route): off
+    unless enabled; a boat plans only on a map the world was given a chart of
+    (``BoatWorld.set_charts``, ``evaluate --prior``)."""
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:

@@ -72,7 +72,7 @@ def merge_config(base: dict, overrides: dict) -> dict:
 
 
 def evaluate(
-    policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, config_overrides: dict | None = None, progress: bool = True, paired: bool = False
+    policy: str, maps_dir: str, episodes: int = 1000, seed: int = 0, config_overrides: dict | None = None, progress: bool = True, paired: bool = False, prior: str = "none"
 ) -> tuple[dict, dict]:
     """``paired``: episode j comes from ``(seed, j)`` alone (``rollout.episode_seed``),
     so policies evaluated with the same maps, seed, episodes and world meet the
@@ -81,9 +81,21 @@ def evaluate(
     fn, cfg = _policy_and_config(policy, config_overrides)
     cfg.update({"maps_dir": str(maps_dir), "max_maps": None})
     cfg = merge_config(cfg, config_overrides or {})
+    from .prior import parse_prior, survey_charts, true_chart
+
+    kind, k = parse_prior(prior)
     maps = MapSet.from_dir(maps_dir, progress=progress)
     n = min(100, episodes)
+    charts = None
+    if kind == "surveys":
+        charts = survey_charts(fn, cfg, maps, k, progress=progress)  # flown without a route, as a first visit is
+    if kind != "none":
+        cfg = merge_config(cfg, {"route": {"enabled": True}})
     world = BoatWorld(n, cfg, seed=spaced_seed(seed, n), maps=maps)
+    if kind == "true":
+        charts = {m: true_chart(maps, m, world.belief_shape, world.cfg.belief.cell_size_m) for m in range(maps.n_maps)}
+    if charts is not None:
+        world.set_charts(charts)
     ep = run_episodes(world, fn, episodes, progress=progress, paired_seed=seed if paired else None)
     res = metrics(ep)
     dist = np.hypot(*(ep["target_xy"] - ep["start_xy"]).T)
@@ -95,6 +107,7 @@ def evaluate(
             "maps": maps.n_maps,
             "seed": seed,
             "paired": bool(paired),
+            "prior": prior,
             "mean_start_target_distance_m": float(dist.mean()),
             "straight_line_unsafe_fraction": float(straight_line_unsafe(maps, ep["map_index"], ep["start_xy"], ep["target_xy"]).mean()),
             "randomization": _plain(world.cfg.randomization),

@@ -133,6 +133,12 @@ class BoatWorld:
             from companion.escape import StuckEscape
 
             self.escape = StuckEscape(cfg.escape, self.n)
+        self.route = None
+        self.charts: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # map index -> (depth, confidence) on the belief grid
+        if cfg.route.enabled:
+            from companion.route import RoutePlanner
+
+            self.route = RoutePlanner(cfg.route, self.n, self.belief_shape, cfg.belief.cell_size_m, cfg.task.depth_limit_m)
         self.state = BoatState(self.n)
         n = self.n
         self.map_index = np.zeros(n, dtype=np.int64)
@@ -272,8 +278,21 @@ class BoatWorld:
         known_xy = xy + self.noise_gnss[:, 0]  # where the boat thinks it is
         if self.escape is not None:
             self.escape.reset(0.0, known_xy, mask)
+        if self.route is not None:
+            self.route.reset(mask)
+            for i in idx:
+                chart = self.charts.get(int(self.map_index[i]))
+                if chart is None:
+                    self.route.clear_chart(np.arange(self.n) == i)
+                else:
+                    self.route.set_chart(int(i), *chart)
         if self.belief is not None:
             self.belief.reset(mask)
+            if self.charts:  # as the companion seeds its belief from a mission's prior map (Pilot.seed_belief)
+                for i in idx:
+                    chart = self.charts.get(int(self.map_index[i]))
+                    if chart is not None:
+                        self.belief.mean[i] = np.where(chart[0] > 0, chart[0], self.cfg.belief.prior_mean_m).astype(np.float32)
             self.belief.update(known_xy, np.where(mask, z, np.nan))
         if self.plane is not None:
             self.plane.reset(mask)
@@ -288,6 +307,14 @@ class BoatWorld:
         return self.obs
 
     # --------------------------------------------------------------- step
+    def set_charts(self, charts: dict[int, tuple[np.ndarray, np.ndarray]]) -> None:
+        """Prior charts, map index -> (depth, confidence) on the belief grid
+        (``companion.route.chart_on_grid``), for the route planner; boats take
+        their map's chart at their next episode."""
+        if self.route is None:
+            raise ValueError("set_charts: the world's route planner is off (route.enabled)")
+        self.charts = dict(charts)
+
     def true_gradients(self, xy: np.ndarray, probe_distance_m: float | None = None) -> np.ndarray:
         """(N, 4) true depth slopes toward the four probes (the privileged signal),
         at the observation's probe distance unless another is given."""
@@ -319,8 +346,11 @@ class BoatWorld:
         rz = self.cfg.randomization
         heading = self.gnss_heading if (rz.gnss_heading or rz.compass) else self.state.psi
         target = self.target_xy
+        if self.route is not None:  # a waypoint along the route the chart shows
+            mean, conf = (self.belief.mean, self.belief.confidence) if self.belief is not None else (self.route.chart_depth, np.zeros_like(self.route.chart_conf))
+            target = self.route.target(xy, target, mean, conf, mask)
         if self.escape is not None:  # a parked boat is shown a turned target for a while
-            target = self.escape.target(self.steps * self.cfg.dt_s, xy, self.target_xy, mask)
+            target = self.escape.target(self.steps * self.cfg.dt_s, xy, target, mask)
         return build_frame(
             self.obs_cfg,
             xy=xy,
@@ -408,6 +438,8 @@ class BoatWorld:
         gnss_error = self.noise_gnss[rows, t]  # this step's fix: the boat places its reading and itself with it
         if self.belief is not None:
             self.belief.update(reading_xy + gnss_error, z)
+        if self.route is not None:
+            self.route.note_readings(reading_xy + gnss_error, z)
         if self.plane is not None:
             self.plane.update(reading_xy + gnss_error, z)
         self.depth_reading = np.where(np.isfinite(z), z, self.depth_reading)
