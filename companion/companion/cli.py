@@ -95,7 +95,7 @@ def cmd_bench(a) -> int:
 
     from .offline import bench
 
-    res = bench(a.policy, samples=a.samples)
+    res = bench(a.policy, samples=a.samples, prior=a.prior)
     text = json.dumps(res, indent=2)
     print(text)
     if a.json:
@@ -103,6 +103,14 @@ def cmd_bench(a) -> int:
 
         write_text_atomic(a.json, text + "\n")
     return 0
+
+
+def _png(lake, path, draw) -> str:
+    try:
+        return str(draw(lake, path))
+    except ImportError:  # matplotlib is optional on the boat
+        print("lake: no matplotlib here, so no picture (pip install matplotlib, or draw it on another machine)", file=sys.stderr)
+        return ""
 
 
 def cmd_lake(a) -> int:
@@ -119,7 +127,7 @@ def cmd_lake(a) -> int:
             lake.save(a.out)
             res = {"out": a.out, **summary(lake)}
             if a.png:
-                res["png"] = str(coverage_png(lake, a.png))
+                res["png"] = _png(lake, a.png, coverage_png)
         else:
             if len(a.maps) != 1:
                 print("error: lake show takes one map", file=sys.stderr)
@@ -127,7 +135,7 @@ def cmd_lake(a) -> int:
             lake = load_lake_map(a.maps[0])
             res = summary(lake)
             if a.png:
-                res["png"] = str(coverage_png(lake, a.png))
+                res["png"] = _png(lake, a.png, coverage_png)
     except LakeMemoryError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -221,6 +229,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--policy", type=onnx_policy, default="models/default.onnx")
     b.add_argument("--samples", type=int_at_least(100), default=3000, help="samples to time (the first 50 warm up; at least 100)")
     b.add_argument("--json", type=writable_output)
+    b.add_argument("--prior", type=existing_file, help="a map of the 50 x 50 m bench area: time the route planner too")
     b.set_defaults(func=cmd_bench)
     lk = sub.add_parser("lake", help="lake memory: merge earlier missions' survey maps of one lake into one prior map, or show one")
     lk.add_argument("action", choices=["merge", "show"])

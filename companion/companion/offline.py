@@ -174,10 +174,16 @@ def _survey_png(out: Path, belief: GPBelief, st: dict) -> str | None:
     return str(png)
 
 
-def bench(policy: str | Path, samples: int = 3000, belief_cfg: BeliefConfig | None = None, seed: int = 0) -> dict:
-    """Per-sample compute (belief + observation + ONNX) on a synthetic survey track."""
+def bench(policy: str | Path, samples: int = 3000, belief_cfg: BeliefConfig | None = None, seed: int = 0, prior: str | Path | None = None) -> dict:
+    """Per-sample compute (belief + observation + ONNX) on a synthetic survey track;
+    with ``prior`` (a map of the 50 x 50 m area) the route planner too (``mean_ms``
+    then shows its cost amortised over the samples between plans)."""
     pol = OnnxPolicy(policy)
-    pilot = Pilot(pol, belief_cfg or BeliefConfig(), (50.0, 50.0), 3.0, (40.0, 40.0))
+    prior_depth = prior_conf = route = None
+    if prior is not None:
+        p = load_prior_map(prior)
+        prior_depth, prior_conf, route = (p.depth, p.resolution_m), p.confidence, RouteConfig(enabled=True)
+    pilot = Pilot(pol, belief_cfg or BeliefConfig(), (50.0, 50.0), 3.0, (40.0, 40.0), prior_depth, None, route, prior_conf)
     rng = np.random.default_rng(seed)
     times = []
     for k in range(samples):
@@ -193,6 +199,7 @@ def bench(policy: str | Path, samples: int = 3000, belief_cfg: BeliefConfig | No
         "samples": samples,
         "policy": str(policy),
         "obs_size": pol.obs_size,
-        "per_sample_ms": {"p50": round(float(np.percentile(t, 50)), 4), "p99": round(float(np.percentile(t, 99)), 4), "max": round(float(t.max()), 4)},
+        "per_sample_ms": {"p50": round(float(np.percentile(t, 50)), 4), "p99": round(float(np.percentile(t, 99)), 4), "max": round(float(t.max()), 4), "mean": round(float(t.mean()), 4)},
+        "route": prior is not None,
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1),
     }

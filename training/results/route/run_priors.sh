@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 out=training/results/route
-for prior in none true surveys:1 surveys:3 surveys:5; do
+for prior in ${PRIORS:-none true surveys:1 surveys:3 surveys:5}; do
   name=${prior/:/}
   .venv/bin/python -m training evaluate --policy models/default.onnx --maps data/maps/test --episodes 1000 \
     --randomization deployment --set mixer.slew_per_s=4 --paired --prior "$prior" --json "$out/prior_$name.json"
