@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.stamp-install
 MAPS   := data/maps/.stamp
 
-.PHONY: setup test test-python test-firmware firmware firmware-deps sitl firmware-bench fuzz demo maps bench difficulty gp-vs-exact feature-study clean
+.PHONY: fly setup test test-python test-firmware firmware firmware-deps sitl firmware-bench fuzz demo maps bench difficulty gp-vs-exact feature-study clean
 
 $(STAMP): companion/pyproject.toml training/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -66,6 +66,12 @@ DEMO_FLIGHT := --mission missions/demo.yaml --lake data/maps/test/lake_900016.np
 demo: setup $(MAPS) sitl
 	$(PY) hil_tests/fly.py $(DEMO_FLIGHT); test $$? -le 1
 	$(PY) -m training demo --maps data/maps/test --out runs/demo
+
+# Rehearse a mission file on a map through the firmware SITL and the real companion (docs/field.md):
+#   make fly MISSION=missions/demo.yaml LAKE=data/maps/test/lake_900016.npz START="21.74 35.17" HEADING=144.7
+fly: setup sitl
+	@test -n "$(MISSION)" -a -n "$(LAKE)" -a -n "$(START)" || { echo 'make fly: give MISSION=file.yaml LAKE=map.npz START="X Y" [HEADING=deg]'; exit 2; }
+	$(PY) hil_tests/fly.py --mission $(MISSION) --lake $(LAKE) --start $(START) --heading $(or $(HEADING),0)
 
 bench: setup $(MAPS)
 	$(PY) -m training bench --json training/results/bench.json

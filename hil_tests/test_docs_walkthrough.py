@@ -38,7 +38,7 @@ def field_commands() -> list[str]:
     out = []
     for line in FIELD.read_text().splitlines():
         text = line.strip()
-        if line.startswith("    ") and text.startswith(("companion ", "python ")):
+        if line.startswith("    ") and text.startswith(("companion ", "python ", "make fly ")):
             out.append(text)
             continue
         for span in re.findall(r"`([^`]+)`", line):
@@ -103,6 +103,12 @@ def test_the_field_procedure_runs_as_written(tmp_path, lake):
     run_dir: Path | None = None
 
     for cmd in cmds:
+        if cmd.startswith("make fly "):
+            # The rehearsal target: it runs hil_tests/fly.py with the variables as its options (make -n
+            # shows it does); the rehearsal itself is then flown as the script, below.
+            dry = subprocess.run(["make", "-n", *shlex.split(cmd)[1:]], cwd=ROOT, capture_output=True, text=True)
+            fly_line = next(line for line in dry.stdout.splitlines() if "hil_tests/fly.py" in line)
+            cmd = "python " + fly_line[fly_line.index("hil_tests/fly.py") :]
         if cmd.startswith(TOO_LONG):
             skipped.append(cmd)
             continue

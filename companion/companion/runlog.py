@@ -106,6 +106,9 @@ def plot_report(run_dir: Path, belief_mean: np.ndarray | None, cell_size_m: floa
         im = a.imshow(belief_mean, origin="lower", extent=(0, w * cell_size_m, 0, h * cell_size_m), cmap="Blues", vmin=0, vmax=2 * depth_limit_m)
         fig.colorbar(im, ax=a, label="belief depth (m)", shrink=0.8)
     a.plot(x, y, "r-", lw=1.5, label="track")
+    routed = [r for r in rows if r.get("routing") == "1" and r.get("waypoint_x_m", "nan") not in ("", "nan")]
+    if routed:  # the waypoints the route planner showed the policy (companion.route)
+        a.plot([float(r["waypoint_x_m"]) for r in routed], [float(r["waypoint_y_m"]) for r in routed], "m.", ms=3, label="route waypoints")
     a.plot(x[0], y[0], "go", label="start")
     a.plot(*target_xy, "k*", ms=14, label="target")
     a.set_xlabel("x (m)")
