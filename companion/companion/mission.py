@@ -203,9 +203,8 @@ def _log_dir_problems(log_dir: Path) -> list[str]:
     return []
 
 
-def load_mission(path: str | Path) -> Mission:
-    path = Path(path)
-    here = path.parent
+def _read_raw(path: Path) -> dict:
+    """The mission file's YAML mapping, or MissionError with the one problem that stops reading it."""
     try:
         text = path.read_text()
     except OSError as e:
@@ -220,16 +219,10 @@ def load_mission(path: str | Path) -> Mission:
         raise MissionError(str(path), [f"{where}: not valid YAML ({getattr(e, 'problem', e)})"]) from None
     if not isinstance(raw, dict):
         raise MissionError(str(path), ["file: expected a mapping of mission fields"])
-    problems: list[str] = []
-    for k in sorted(set(raw) - ALLOWED):
-        problems.append(f"{k}: unknown field (known: {', '.join(sorted(ALLOWED))})")
+    return raw
 
-    link = None
-    if "link" in raw:
-        link = parse_link(raw["link"], "link", problems, Path(path).resolve().parent)
-    else:
-        problems.append("link: required")
-    frame = None
+
+def _parse_frame(raw: dict, problems: list[str]) -> LocalFrame | None:
     origin = raw.get("origin")
     if origin is None:
         problems.append("origin: required ({lat: .., lon: ..} of the local frame's origin, e.g. the map's lower-left corner)")
@@ -237,26 +230,34 @@ def load_mission(path: str | Path) -> Mission:
         problems.append(f"origin: expected {{lat: .., lon: ..}}, got {origin!r}")
     else:
         try:
-            frame = LocalFrame(float(origin["lat"]), float(origin["lon"]))
+            return LocalFrame(float(origin["lat"]), float(origin["lon"]))
         except (TypeError, ValueError) as e:
             problems.append(f"origin: {e}")
+    return None
 
+
+def _parse_limits(raw: dict, problems: list[str]) -> tuple[float | None, float | None, float | None]:
+    """depth_limit_m, shallow_limit_m (below it) and goal_radius_m."""
     depth_limit = _number(raw, "depth_limit_m", "", problems, lo=0, lo_open=True, hi=100)
     shallow = _number(raw, "shallow_limit_m", "", problems, default=0.3, lo=0)
     if depth_limit is not None and shallow is not None and shallow >= depth_limit:
         problems.append(f"shallow_limit_m: must be below depth_limit_m ({depth_limit}), got {shallow}")
     goal_radius = _number(raw, "goal_radius_m", "", problems, default=1.0, lo=0, lo_open=True, hi=50)
+    return depth_limit, shallow, goal_radius
 
+
+def _parse_area(raw: dict, problems: list[str]) -> tuple[float, float] | None:
     area = raw.get("area", {"width_m": 50.0, "height_m": 50.0})
-    area_m = None
     if not isinstance(area, dict) or set(area) - {"width_m", "height_m"}:
         problems.append(f"area: expected {{width_m: .., height_m: ..}}, got {area!r}")
-    else:
-        w = _number(area, "width_m", "area.", problems, default=50.0, lo=1, hi=5000)
-        h = _number(area, "height_m", "area.", problems, default=50.0, lo=1, hi=5000)
-        if w is not None and h is not None:
-            area_m = (w, h)
+        return None
+    w = _number(area, "width_m", "area.", problems, default=50.0, lo=1, hi=5000)
+    h = _number(area, "height_m", "area.", problems, default=50.0, lo=1, hi=5000)
+    return (w, h) if w is not None and h is not None else None
 
+
+def _parse_target_and_fence(raw: dict, frame, area_m, problems: list[str]):
+    """The target (inside the area and the geofence) and the geofence polygon."""
     target = None
     if "target" in raw:
         target = _point(raw["target"], frame, "target", problems)
@@ -264,7 +265,6 @@ def load_mission(path: str | Path) -> Mission:
         problems.append("target: required")
     if target is not None and area_m is not None and not (0 <= target[0] < area_m[0] and 0 <= target[1] < area_m[1]):
         problems.append(f"target: ({target[0]:.1f}, {target[1]:.1f}) m lies outside the area (0..{area_m[0]:g}, 0..{area_m[1]:g}) m")
-
     fence = None
     if raw.get("geofence") is not None:
         g = raw["geofence"]
@@ -276,81 +276,118 @@ def load_mission(path: str | Path) -> Mission:
                 fence = tuple(pts)
                 if target is not None and not point_in_polygon(target, fence):
                     problems.append("target: outside the geofence")
+    return target, fence
 
-    def existing_file(key: str, required: bool, default: str | None = None) -> Path | None:
-        v = raw.get(key, default)
-        if v is None:
-            if required:
-                problems.append(f"{key}: required")
-            return None
-        if not isinstance(v, str):
-            problems.append(f"{key}: expected a file path, got {v!r}")
-            return None
-        p = Path(v) if Path(v).is_absolute() else (here / v)
-        if not p.is_file():
-            problems.append(f"{key}: file not found: {p}")
-            return None
-        return p
 
-    prior = existing_file("prior_map", False)
-    policy = existing_file("policy", True, "../models/default.onnx")
-    key_path = existing_file("signing_key", False)
-    signing_key = None
-    if key_path is not None:
-        hexkey = key_path.read_text().strip()
-        if not re.fullmatch(r"[0-9a-fA-F]{64}", hexkey):
-            problems.append(f"signing_key: {key_path} must hold 64 hex characters (a 32-byte key)")
-        else:
-            signing_key = bytes.fromhex(hexkey)
+def _mission_file(raw: dict, here: Path, key: str, required: bool, problems: list[str], default: str | None = None) -> Path | None:
+    """A file the mission names, relative to the mission file's folder."""
+    v = raw.get(key, default)
+    if v is None:
+        if required:
+            problems.append(f"{key}: required")
+        return None
+    if not isinstance(v, str):
+        problems.append(f"{key}: expected a file path, got {v!r}")
+        return None
+    p = Path(v) if Path(v).is_absolute() else (here / v)
+    if not p.is_file():
+        problems.append(f"{key}: file not found: {p}")
+        return None
+    return p
 
+
+def _parse_signing_key(key_path: Path | None, problems: list[str]) -> bytes | None:
+    if key_path is None:
+        return None
+    hexkey = key_path.read_text().strip()
+    if not re.fullmatch(r"[0-9a-fA-F]{64}", hexkey):
+        problems.append(f"signing_key: {key_path} must hold 64 hex characters (a 32-byte key)")
+        return None
+    return bytes.fromhex(hexkey)
+
+
+def _parse_belief(raw: dict, problems: list[str]) -> tuple[BeliefConfig | None, dict[str, float]]:
+    """The mission's belief entries (checked as a BeliefConfig) and the overrides they make."""
     braw = raw.get("belief", {}) or {}
-    belief = None
     if not isinstance(braw, dict):
         problems.append("belief: expected a mapping")
-    else:
-        for k in sorted(set(braw) - BELIEF_KEYS):
-            problems.append(f"belief.{k}: unknown field (known: {', '.join(sorted(BELIEF_KEYS))})")
-        try:
-            belief = BeliefConfig(**{k: float(v) for k, v in braw.items() if k in BELIEF_KEYS})
-        except (TypeError, ValueError) as e:
-            problems.append(f"belief: {e}")
+        return None, {}
+    for k in sorted(set(braw) - BELIEF_KEYS):
+        problems.append(f"belief.{k}: unknown field (known: {', '.join(sorted(BELIEF_KEYS))})")
+    try:
+        overrides = {k: float(v) for k, v in braw.items() if k in BELIEF_KEYS}
+        return BeliefConfig(**overrides), overrides
+    except (TypeError, ValueError) as e:
+        problems.append(f"belief: {e}")
+        return None, {}
 
+
+def _parse_timeouts(raw: dict, problems: list[str]) -> Timeouts | None:
     traw = raw.get("timeouts", {}) or {}
-    timeouts = None
     if not isinstance(traw, dict):
         problems.append("timeouts: expected a mapping")
-    else:
-        names = {f for f in Timeouts.__dataclass_fields__}
-        for k in sorted(set(traw) - names):
-            problems.append(f"timeouts.{k}: unknown field (known: {', '.join(sorted(names))})")
-        vals = {k: _number(traw, k, "timeouts.", problems, lo=0, lo_open=True) for k in names & set(traw)}
-        if all(v is not None for v in vals.values()):
-            timeouts = Timeouts(**vals)
+        return None
+    names = {f for f in Timeouts.__dataclass_fields__}
+    for k in sorted(set(traw) - names):
+        problems.append(f"timeouts.{k}: unknown field (known: {', '.join(sorted(names))})")
+    vals = {k: _number(traw, k, "timeouts.", problems, lo=0, lo_open=True) for k in names & set(traw)}
+    return Timeouts(**vals) if all(v is not None for v in vals.values()) else None
 
-    on_loss = raw.get("on_link_loss", "reconnect")
-    if on_loss not in ("reconnect", "stop"):
-        problems.append(f"on_link_loss: expected 'reconnect' or 'stop', got {on_loss!r}")
-    heading_source = raw.get("heading_source", "auto")
-    if heading_source not in HEADING_SOURCES:
-        problems.append(f"heading_source: expected one of {', '.join(HEADING_SOURCES)}, got {heading_source!r}")
-    escape = parse_escape(raw.get("escape", None), problems)
-    route = parse_route(raw.get("route", None), problems, has_prior="prior_map" in raw and raw["prior_map"] is not None)
+
+def _parse_choice(raw: dict, key: str, default: str, choices, problems: list[str]) -> str:
+    value = raw.get(key, default)
+    if value not in choices:
+        expected = "'reconnect' or 'stop'" if key == "on_link_loss" else f"one of {', '.join(choices)}"
+        problems.append(f"{key}: expected {expected}, got {value!r}")
+    return value
+
+
+def _parse_log_dir(raw: dict, here: Path, problems: list[str]) -> str:
     log_dir = raw.get("log_dir", "runs/missions")
     if not isinstance(log_dir, str):
         problems.append(f"log_dir: expected a directory path, got {log_dir!r}")
     else:
         problems += _log_dir_problems(Path(log_dir) if Path(log_dir).is_absolute() else here / log_dir)
-    gcs = parse_link(raw["gcs_forward"], "gcs_forward", problems) if raw.get("gcs_forward") else None
+    return log_dir
 
+
+def load_mission(path: str | Path) -> Mission:
+    """The mission file checked whole into a Mission, or MissionError with one line per problem."""
+    path = Path(path)
+    here = path.parent
+    raw = _read_raw(path)
+    problems: list[str] = []
+    for k in sorted(set(raw) - ALLOWED):
+        problems.append(f"{k}: unknown field (known: {', '.join(sorted(ALLOWED))})")
+    link = None
+    if "link" in raw:
+        link = parse_link(raw["link"], "link", problems, Path(path).resolve().parent)
+    else:
+        problems.append("link: required")
+    frame = _parse_frame(raw, problems)
+    depth_limit, shallow, goal_radius = _parse_limits(raw, problems)
+    area_m = _parse_area(raw, problems)
+    target, fence = _parse_target_and_fence(raw, frame, area_m, problems)
+    prior = _mission_file(raw, here, "prior_map", False, problems)
+    policy = _mission_file(raw, here, "policy", True, problems, "../models/default.onnx")
+    signing_key = _parse_signing_key(_mission_file(raw, here, "signing_key", False, problems), problems)
+    belief, belief_overrides = _parse_belief(raw, problems)
+    timeouts = _parse_timeouts(raw, problems)
+    on_loss = _parse_choice(raw, "on_link_loss", "reconnect", ("reconnect", "stop"), problems)
+    heading_source = _parse_choice(raw, "heading_source", "auto", HEADING_SOURCES, problems)
+    escape = parse_escape(raw.get("escape", None), problems)
+    route = parse_route(raw.get("route", None), problems, has_prior="prior_map" in raw and raw["prior_map"] is not None)
+    log_dir = _parse_log_dir(raw, here, problems)
+    gcs = parse_link(raw["gcs_forward"], "gcs_forward", problems) if raw.get("gcs_forward") else None
+    # what needs the rest: the policy's own belief, then the prior map against it
     if policy is not None and belief is not None:
         problems += policy_problems(policy)
         if not problems:
-            belief = trained_belief(policy, {k: float(v) for k, v in braw.items() if k in BELIEF_KEYS})
+            belief = trained_belief(policy, belief_overrides)
     if prior is not None:
         from .priormap import prior_map_problems
 
         problems += prior_map_problems(prior, frame, belief.cell_size_m if belief is not None and not problems else None, target, shallow)
-
     if problems:
         raise MissionError(str(path), problems)
     return Mission(
