@@ -22,12 +22,18 @@ to go from every cell is one Dijkstra from the target (scipy's ``csgraph``,
 8-connected, each edge its length times the mean of its cells' costs), every
 ``replan_every`` samples. The waypoint is the cell ``lookahead_cells`` steps
 down the cost to go; while the route is nearly straight (at most
-``straight_factor`` times the straight line plus 1 m) the policy sees the
-true target. A feasibility probe on the project's code found the true map's
+``straight_factor`` times the straight line plus 1 m), and wherever the
+route's next cells are known on average less than ``min_known_ahead``
+(water no survey measured), the policy sees the true target: a chart guides
+the boat only over water someone has measured. A feasibility probe on the project's code found the true map's
 route lifting the shipped policy from 53.5 % to 81.5 % success on the unseen
 lakes at the same depth-break rate; planning on the live belief alone did
 not pay (it traded timeouts for depth breaks), which is why the planner runs
-only when the mission has a prior map.
+only when the mission has a prior map. On charts made of earlier missions'
+surveys, an optimistic cost of unknown water (0.3) and waypoints over it
+broke depth more than the policy alone; the cost of 2 and the
+``min_known_ahead`` gate were chosen on the validation lakes
+(docs/training.md "Routes on a prior map").
 """
 
 from __future__ import annotations
@@ -52,7 +58,9 @@ class RouteConfig:
     """The comfortable band's shallow edge, a fraction of L_d (0.9 m of 3 m)."""
     band_high: float = 0.57
     """... and its deep edge (1.7 m of 3 m)."""
-    unknown_cost: float = 0.3
+    unknown_cost: float = 2.0
+    """Added per cell times how little it is known: 2 makes unknown water cost 3 times band
+    water (0.3, optimism, broke depth more on one survey's chart: docs/training.md)."""
     band_cost: float = 3.0
     unsafe_cost: float = 30.0
     unsafe_margin_m: float = 0.8
@@ -64,6 +72,10 @@ class RouteConfig:
     clearance_cost: float = 8.0
     hazard_margin_m: float = 0.6
     """A reading deeper than L_d minus this (or shallower than ``shallow_m`` - 0.05) marks its cell and neighbours unsafe."""
+    min_known_ahead: float = 0.5
+    """Show a waypoint only where the route's next ``lookahead_cells`` cells are known
+    at least this well on average (the chart and the belief's confidence merged); over
+    water nobody has measured the policy sees the true target, as without a chart (0: always)."""
 
     def __post_init__(self) -> None:
         problems = []
@@ -150,6 +162,7 @@ class RoutePlanner:
         self._nbr = nbr
         self.ahead_cell = np.tile(np.arange(cells), (self.n, 1))  # per boat and cell: the cell lookahead_cells steps down the cost to go
         self.ahead_m = np.zeros((self.n, cells))  # ... and how far that is along the way
+        self.ahead_known = np.zeros((self.n, cells))  # ... and how well the cells on the way there are known, on average
 
     # -------------------------------------------------------------- charts
     def set_chart(self, boats: np.ndarray | slice, depth: np.ndarray, confidence: np.ndarray) -> None:
@@ -184,8 +197,9 @@ class RoutePlanner:
             self.hazard[b, max(i - 1, 0) : i + 2, max(j - 1, 0) : j + 2] = True
 
     # ---------------------------------------------------------------- plan
-    def cell_costs(self, belief_mean: np.ndarray, belief_conf: np.ndarray, boats: np.ndarray | None = None) -> np.ndarray:
-        """(len(boats), H, W) cost per cell from the chart merged with the belief (all boats if None)."""
+    def cell_costs(self, belief_mean: np.ndarray, belief_conf: np.ndarray, boats: np.ndarray | None = None, known_out: list | None = None) -> np.ndarray:
+        """(len(boats), H, W) cost per cell from the chart merged with the belief (all boats if None);
+        ``known_out`` gets the merged confidence appended."""
         from scipy import ndimage
 
         c = self.cfg
@@ -194,6 +208,8 @@ class RoutePlanner:
         bc = np.clip(np.nan_to_num(np.asarray(belief_conf, dtype=np.float64)[sel]), 0.0, 1.0)
         chart_conf, chart_depth = self.chart_conf[sel], self.chart_depth[sel]
         conf = 1.0 - (1.0 - chart_conf) * (1.0 - bc)
+        if known_out is not None:
+            known_out.append(conf)
         with np.errstate(invalid="ignore", divide="ignore"):
             w_chart = chart_conf * (1.0 - bc)
             depth = (np.nan_to_num(chart_depth) * w_chart + mean * bc) / (w_chart + bc)
@@ -219,7 +235,9 @@ class RoutePlanner:
             return
         h, w = self.shape
         cells = h * w
-        cost = self.cell_costs(belief_mean, belief_conf, boats).reshape(len(boats), cells)
+        known: list = []
+        cost = self.cell_costs(belief_mean, belief_conf, boats, known).reshape(len(boats), cells)
+        known = known[0].reshape(len(boats), cells)
         self._edge_w[boats] = self._edge_len[None, :] * 0.5 * (cost[:, self._edge_a] + cost[:, self._edge_b])
         self._graph.data[:] = self._edge_w.ravel()[self._perm]
         t = np.asarray(target_xy, dtype=np.float64).reshape(self.n, 2)[boats]
@@ -237,12 +255,15 @@ class RoutePlanner:
         # and where ``lookahead_cells`` steps down it lead, from every cell (the samples between plans only look up)
         cell = np.tile(np.arange(cells), (len(boats), 1))
         path = np.zeros(cell.shape)
+        known_sum = np.zeros(cell.shape)
         for _ in range(self.cfg.lookahead_cells):
             step = np.take_along_axis(nxt, cell, axis=1)
             path += self.cell_m * np.hypot(step // w - cell // w, step % w - cell % w)
+            known_sum += np.take_along_axis(known, step, axis=1)
             cell = step
         self.ahead_cell[boats] = cell
         self.ahead_m[boats] = path
+        self.ahead_known[boats] = known_sum / self.cfg.lookahead_cells
         self.plans += 1
 
     def target(self, xy: np.ndarray, target_xy: np.ndarray, belief_mean: np.ndarray, belief_conf: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
@@ -268,11 +289,12 @@ class RoutePlanner:
         here = self.cost_to_go[act].reshape(len(act), -1)[np.arange(len(act)), cell]
         self.route_m[act] = here
         path_m = self.ahead_m[act, cell]
+        known_ahead = self.ahead_known[act, cell]
         cell = self.ahead_cell[act, cell]
         wp = np.stack([(cell % w + 0.5) * self.cell_m, (cell // w + 0.5) * self.cell_m], axis=1)
         ok = np.isfinite(here)
         self.waypoint[act[ok]] = wp[ok]
         straight = np.hypot(*(target_xy[act] - xy[act]).T)
-        bends = ok & (here > self.cfg.straight_factor * straight + 1.0) & (path_m > 0)
+        bends = ok & (here > self.cfg.straight_factor * straight + 1.0) & (path_m > 0) & (known_ahead >= self.cfg.min_known_ahead)
         out[act[bends]] = wp[bends]
         return out

@@ -120,3 +120,19 @@ def test_with_a_prior_map_the_pilot_shows_the_policy_the_routes_waypoint(policy_
     names = p.obs_cfg.feature_names
     rng_m, _ = target_range_bearing(np.array([[10.0, 25.0]]), np.array([0.0]), np.array([step.waypoint_xy]))
     assert step.obs[-len(names) + names.index("range")] == pytest.approx(rng_m[0] / p.obs_cfg.range_scale_m, rel=1e-5)
+
+
+def test_over_water_nobody_measured_the_policy_sees_the_true_target():
+    """The same wall, but the chart knows only the wall itself: the way around runs over
+    unknown water, and below min_known_ahead the planner shows the true target (as
+    without a chart); with the gate off it routes on its guess."""
+    depth, _ = wall_chart(True)
+    conf = np.zeros((50, 50))
+    conf[:, 22:29] = 1.0  # a survey that went along the wall only
+    args = (np.array([[10.0, 25.0]]), np.array([[40.0, 25.0]]), np.full((1, 50, 50), 1.5), np.zeros((1, 50, 50)))
+    gated = planner(np.where(conf > 0, depth, np.nan), conf)
+    assert np.allclose(gated.target(*args)[0], [40.0, 25.0])
+    assert np.isfinite(gated.waypoint[0]).all()  # planned all the same (logged), just not shown
+    free = RoutePlanner(RouteConfig(enabled=True, min_known_ahead=0.0), 1, (50, 50), 1.0, 3.0)
+    free.set_chart(slice(None), np.where(conf > 0, depth, np.nan), conf)
+    assert not np.allclose(free.target(*args)[0], [40.0, 25.0])

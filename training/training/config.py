@@ -178,6 +178,9 @@ class WorldConfig:
     escape: EscapeConfig = field(default_factory=EscapeConfig)
     """A detour target for a boat that has stopped moving (companion.escape): off
     (stuck_s 0) unless set, as in training; the companion's missions turn it on."""
+    chart_seeds_belief: bool = True
+    """A boat on a map with a chart starts its belief's mean from it, as the
+    companion starts from a mission's prior map."""
     route: RouteConfig = field(default_factory=RouteConfig)
     """Waypoints along a route planned on a prior chart (companion.route): off
     unless enabled; a boat plans only on a map the world was given a chart of

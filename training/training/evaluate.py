@@ -89,8 +89,8 @@ def evaluate(
     charts = None
     if kind == "surveys":
         charts = survey_charts(fn, cfg, maps, k, progress=progress)  # flown without a route, as a first visit is
-    if kind != "none":
-        cfg = merge_config(cfg, {"route": {"enabled": True}})
+    if kind != "none" and "enabled" not in ((config_overrides or {}).get("route") or {}):
+        cfg = merge_config(cfg, {"route": {"enabled": True}})  # a prior means a route, unless asked otherwise
     world = BoatWorld(n, cfg, seed=spaced_seed(seed, n), maps=maps)
     if kind == "true":
         charts = {m: true_chart(maps, m, world.belief_shape, world.cfg.belief.cell_size_m) for m in range(maps.n_maps)}

@@ -288,7 +288,7 @@ class BoatWorld:
                     self.route.set_chart(int(i), *chart)
         if self.belief is not None:
             self.belief.reset(mask)
-            if self.charts:  # as the companion seeds its belief from a mission's prior map (Pilot.seed_belief)
+            if self.charts and cfg.chart_seeds_belief:  # as the companion seeds its belief from a mission's prior map (Pilot.seed_belief)
                 for i in idx:
                     chart = self.charts.get(int(self.map_index[i]))
                     if chart is not None:
@@ -311,9 +311,7 @@ class BoatWorld:
         """Prior charts, map index -> (depth, confidence) on the belief grid
         (``companion.route.chart_on_grid``), for the route planner; boats take
         their map's chart at their next episode."""
-        if self.route is None:
-            raise ValueError("set_charts: the world's route planner is off (route.enabled)")
-        self.charts = dict(charts)
+        self.charts = dict(charts)  # with route.enabled off they only seed the belief (chart_seeds_belief)
 
     def true_gradients(self, xy: np.ndarray, probe_distance_m: float | None = None) -> np.ndarray:
         """(N, 4) true depth slopes toward the four probes (the privileged signal),
