@@ -25,6 +25,7 @@ sys.path.insert(0, str(ROOT / "tools"))
 
 import feature_table  # noqa: E402
 import flash  # noqa: E402
+import plot_heldout  # noqa: E402
 import fly  # noqa: E402
 import mission as hil_mission  # noqa: E402
 import scenario_table  # noqa: E402
@@ -150,6 +151,7 @@ TABLE = [
     ("mission.py --mission-s", hil_mission.main, ["--mission-s", "{}"], "--mission-s", NUMBER_KINDS, None),
     ("tools/flash.py --timeout", flash.main, ["--timeout", "{}", "--port", "/dev/null", "--check-only"], "--timeout", NUMBER_KINDS, None),
     ("tools/feature_table.py", feature_table.main, ["{}"], "", FILE_KINDS, "json"),
+    ("tools/plot_heldout.py", plot_heldout.main, ["{}", "--out", OUT], "", FILE_KINDS, "dir"),
 ]
 CASES = [pytest.param(row, kind, id=f"{row[0]}-{kind}") for row in TABLE for kind in row[4]]
 
