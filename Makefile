@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.stamp-install
 MAPS   := data/maps/.stamp
 
-.PHONY: fly setup test test-python test-firmware firmware firmware-deps sitl firmware-bench fuzz demo maps bench difficulty gp-vs-exact feature-study clean
+.PHONY: fly route-table setup test test-python test-firmware firmware firmware-deps sitl firmware-bench fuzz demo maps bench difficulty gp-vs-exact feature-study clean
 
 $(STAMP): companion/pyproject.toml training/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -98,6 +98,17 @@ feature-study: setup $(MAPS)
 	$(PY) -m training probe-error --policy models/gp_seed0.onnx --maps data/maps/val --boats 100 --steps 400 $(FS_SETTINGS) --json $(FS_OUT)/policy_val.json
 	$(PY) -m training probe-error --policy models/gp_seed0.onnx --maps data/maps/val --boats 100 --steps 400 --driver weave $(FS_SETTINGS) --json $(FS_OUT)/weave_val.json
 	$(PY) tools/feature_table.py $(FS_OUT)/policy_val.json $(FS_OUT)/weave_val.json > $(FS_OUT)/table.md
+
+# The route planner's table (docs/training.md "Routes on a prior map"): the shipped policy on the
+# unseen lakes, deployment world, 80 s, 1,000 paired episodes per prior chart, then the paired comparison.
+ROUTE_OUT := training/results/route
+ROUTE_PRIORS := none true surveys:1 surveys:3 surveys:5
+route-table: setup $(MAPS)
+	for prior in $(ROUTE_PRIORS); do \
+	  $(PY) -m training evaluate --policy models/default.onnx --maps data/maps/test --episodes 1000 --randomization deployment \
+	    --set mixer.slew_per_s=4 --paired --prior $$prior --json $(ROUTE_OUT)/prior_$$(echo $$prior | tr -d :).json || exit 1; \
+	done
+	$(PY) -m training compare $(foreach p,$(ROUTE_PRIORS),$(ROUTE_OUT)/prior_$(subst :,,$(p)).json) --json $(ROUTE_OUT)/compare.json --md $(ROUTE_OUT)/compare.md
 
 clean:
 	rm -rf runs build
