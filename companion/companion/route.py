@@ -48,8 +48,8 @@ class RouteConfig:
     enabled: bool = False
     """Plan at all (the companion turns it on for a mission with a prior map)."""
     replan_every: int = 10
-    """Samples between plans (2 s at 5 Hz: the boat moves ~2 m; a plan costs ~1.5 ms
-    on one boat's 50 x 50 grid, so ~0.15 ms a sample amortised)."""
+    """Samples between plans (2 s at 5 Hz: the boat moves ~2 m; a plan costs ~2 ms
+    on one boat's 50 x 50 grid on a quiet machine, ~0.2 ms a sample amortised)."""
     lookahead_cells: int = 14
     """The waypoint: this many cell steps down the cost to go."""
     straight_factor: float = 1.08
