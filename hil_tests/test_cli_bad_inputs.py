@@ -207,3 +207,27 @@ def test_a_lake_that_is_all_land_or_unsafe_at_the_start_is_refused_by_fly(env, t
     assert call(fly.main, ["--lake", str(land), "--mission", str(env["mission"]), "--start", "5", "5"]) == 2
     err = capsys.readouterr().err
     assert "land" in err and "Traceback" not in err
+
+
+def test_fly_never_reports_an_earlier_run_as_this_flights_result(env, tmp_path, capsys):
+    """A garbled prior map used to pass the mission check; the companion then aborted
+    without a run and fly printed the newest summary.json in log_dir -- an earlier
+    flight's "success" -- and exited 0. Now the mission is refused (exit 2) and an
+    earlier run is never read as this one's."""
+    runs = tmp_path / "runs" / "20261201-120000"
+    runs.mkdir(parents=True)
+    (runs / "summary.json").write_text(json.dumps({"outcome": "success", "reason": "target reached"}))
+    garbled = tmp_path / "prior.npz"
+    garbled.write_bytes(b"\xab not a map")
+    mission = tmp_path / "lake.yaml"
+    mission.write_text(env["mission"].read_text().replace(f"log_dir: {env['dir'] / 'runs'}", f"log_dir: {tmp_path / 'runs'}") + f"prior_map: {garbled}\n")
+    rc = call(fly.main, ["--mission", str(mission), "--lake", str(env["pond"]), "--start", "5", "5"])
+    out = capsys.readouterr()
+    assert rc == 2 and "prior_map" in out.err and "outcome: success" not in out.out
+
+
+def test_probabilities_above_one_are_refused_where_a_fraction_belongs(env, capsys):
+    assert call(fly.main, ["--sbes-dropout", "2", "--mission", str(env["mission"]), "--lake", str(env["pond"]), "--start", "5", "5"]) == 2
+    assert "argument --sbes-dropout" in capsys.readouterr().err
+    assert call(companion_cli.main, ["bench-test", "--power", "0.9"]) == 2
+    assert "argument --power" in capsys.readouterr().err
