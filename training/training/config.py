@@ -216,6 +216,22 @@ class WorldConfig:
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
+    def observation_config(self, range_scale_m: float = 50.0):
+        """The observation this world builds (companion.observation), for maps ``range_scale_m`` across."""
+        from companion.observation import ObservationConfig
+
+        return ObservationConfig(
+            variant=self.variant,
+            n_frames=self.n_frames,
+            frame_stride=self.frame_stride,
+            frame_lags=self.frame_lags,
+            probe_distance_m=self.probe_distance_m,
+            gradient_scale=self.gradient_scale,
+            gradient_reference=self.gradient_reference,
+            depth_limit_m=self.task.depth_limit_m,
+            range_scale_m=range_scale_m,
+        )
+
 
 def _merge(base, overrides: dict, where: str):
     names = {f.name: f for f in dataclasses.fields(base)}

@@ -485,17 +485,7 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
 
 
 def _world_observation_config(world_cfg: WorldConfig):
-    from companion.observation import ObservationConfig
-
-    return ObservationConfig(
-        variant=world_cfg.variant,
-        n_frames=world_cfg.n_frames,
-        frame_stride=world_cfg.frame_stride,
-        frame_lags=world_cfg.frame_lags,
-        probe_distance_m=world_cfg.probe_distance_m,
-        gradient_scale=world_cfg.gradient_scale,
-        gradient_reference=world_cfg.gradient_reference,
-    )
+    return world_cfg.observation_config()
 
 
 def _saved_observation_config(model_path: Path):

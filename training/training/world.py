@@ -99,17 +99,7 @@ class BoatWorld:
         spec_cfg = ObservationConfig(variant=cfg.variant).spec
         cfg_belief = replace(cfg.belief, extrapolation=spec_cfg.extrapolation)
         self.cfg = cfg = replace(cfg, belief=cfg_belief)
-        self.obs_cfg = ObservationConfig(
-            variant=cfg.variant,
-            n_frames=cfg.n_frames,
-            frame_stride=cfg.frame_stride,
-            frame_lags=cfg.frame_lags,
-            probe_distance_m=cfg.probe_distance_m,
-            gradient_scale=cfg.gradient_scale,
-            gradient_reference=cfg.gradient_reference,
-            depth_limit_m=cfg.task.depth_limit_m,
-            range_scale_m=max(self.maps.extent_m),
-        )
+        self.obs_cfg = cfg.observation_config(range_scale_m=max(self.maps.extent_m))
         self.uses_belief = self.obs_cfg.spec.gradients == "belief"
         w_m, h_m = self.maps.extent_m
         cs = cfg.belief.cell_size_m
