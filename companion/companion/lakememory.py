@@ -70,10 +70,7 @@ def read_known(path: str | Path) -> tuple[np.ndarray, np.ndarray, float, tuple[f
     except PriorMapError as e:
         raise LakeMemoryError(str(e)) from None
     depth = np.where(np.isfinite(m.depth) & (m.depth > 0), m.depth, np.nan)
-    with np.load(path, allow_pickle=False) as f:
-        conf = np.asarray(f["confidence"], dtype=np.float64) if "confidence" in f.files else None
-    if conf is None or conf.shape != depth.shape:
-        conf = np.isfinite(depth).astype(np.float64)
+    conf = m.confidence if m.confidence is not None else np.isfinite(depth).astype(np.float64)
     conf = np.where(np.isfinite(depth), np.clip(np.nan_to_num(conf), 0.0, 1.0), 0.0)
     return depth, conf, m.resolution_m, m.origin
 
