@@ -91,7 +91,6 @@ def cmd_gnss_noise(a) -> int:
 
 def cmd_bench(a) -> int:
     import json
-    from pathlib import Path
 
     from .offline import bench
 
