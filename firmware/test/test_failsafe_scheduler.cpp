@@ -35,20 +35,20 @@ TEST(Failsafe, LoopStallNeedsConsecutiveOverruns) {
   fs.on_command(1);
   fs.on_fix(1);
   fs.on_depth(1);
-  for (int i = 0; i < cfg.loop_stall_overruns - 1; ++i) fs.on_tick_overrun(true);
+  for (int i = 0; i < cfg.loop_stall_ticks - 1; ++i) fs.on_tick_late(true);
   EXPECT_EQ(fs.evaluate(2, true), 0);
-  fs.on_tick_overrun(true);
+  fs.on_tick_late(true);
   EXPECT_EQ(fs.evaluate(2, true), kFsLoopStall);
-  fs.on_tick_overrun(false);
+  fs.on_tick_late(false);
   EXPECT_EQ(fs.evaluate(2, true), 0);
   FailsafeConfig off;
-  off.loop_stall_overruns = 0;
+  off.loop_stall_ticks = 0;
   Failsafe never(off);
   never.on_heartbeat(1);
   never.on_command(1);
   never.on_fix(1);
   never.on_depth(1);
-  for (int i = 0; i < 50; ++i) never.on_tick_overrun(true);
+  for (int i = 0; i < 50; ++i) never.on_tick_late(true);
   EXPECT_EQ(never.evaluate(2, true), 0);
 }
 
@@ -71,7 +71,7 @@ struct Work {
 TEST(Scheduler, RunsEachTaskAtItsRateAndCountsOverruns) {
   FakeClock clock;
   Work fast{&clock, 100}, slow{&clock, 3000};
-  Task tasks[] = {{"control", 20000, 1000, &Work::run, &fast, 0, 0, 0, 0, false}, {"sbes", 100000, 2000, &Work::run, &slow, 0, 0, 0, 0, false}};
+  Task tasks[] = {{"control", 20000, 1000, &Work::run, &fast, 0, 0, 0, 0, false, 0, false}, {"sbes", 100000, 2000, &Work::run, &slow, 0, 0, 0, 0, false, 0, false}};
   Scheduler s(tasks, 2, &FakeClock::read, &clock);
   for (clock.now = 1; clock.now < 1000000;) {
     s.poll();
@@ -88,7 +88,7 @@ TEST(Scheduler, RunsEachTaskAtItsRateAndCountsOverruns) {
 TEST(Scheduler, AfterAStallItResyncsInsteadOfBursting) {
   FakeClock clock{1};
   Work w{&clock, 10};
-  Task tasks[] = {{"control", 20000, 1000, &Work::run, &w, 0, 0, 0, 0, false}};
+  Task tasks[] = {{"control", 20000, 1000, &Work::run, &w, 0, 0, 0, 0, false, 0, false}};
   Scheduler s(tasks, 1, &FakeClock::read, &clock);
   s.poll();
   clock.now += 500000;  // half a second stalled

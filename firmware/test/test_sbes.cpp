@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -85,7 +86,12 @@ TEST(NmeaDepth, DbtAndDptFromAnyTalker) {
   EXPECT_FLOAT_EQ(p.reading().depth_m, 3.25f);
   ASSERT_EQ(feed_nmea(p, "$SDDBT,10.0,f,,M,,F*37\r\n"), 1);  // feet only
   EXPECT_NEAR(p.reading().depth_m, 3.048f, 1e-5);
-  EXPECT_EQ(feed_nmea(p, "$IIDBT,,f,,M,,F*3F\r\n"), 0);  // no depth at all
+  EXPECT_TRUE(p.reading().bottom);
+  // No depth at all: the sounder lost the bottom. A reading (the sounder is alive) without a depth.
+  EXPECT_EQ(feed_nmea(p, "$IIDBT,,f,,M,,F*3F\r\n"), 1);
+  EXPECT_FALSE(p.reading().bottom);
+  EXPECT_TRUE(std::isnan(p.reading().depth_m));
+  EXPECT_EQ(p.reading().confidence, 0);
   EXPECT_EQ(feed_nmea(p, "$SDDBT,8.1,f,2.47,M,1.35,F*08\r\n"), 0);
 }
 

@@ -10,171 +10,11 @@
 #include <vector>
 
 #include "Vehicle.h"
+#include "boat_fixture.h"
 
 using namespace asv;
+using namespace asv_test;
 
-namespace {
-
-// MAVLink copies all 16 bytes of a param_id: never hand it a shorter literal.
-struct ParamId {
-  char id[16] = {};
-  explicit ParamId(const char* name) { strncpy(id, name, sizeof id); }
-};
-
-struct QueueHal : Hal {
-  uint64_t t = 1000000;
-  std::deque<uint8_t> to_fw, gnss, sbes;
-  std::deque<std::vector<uint8_t>> compass;  // register blocks, one per read
-  std::vector<uint8_t> from_fw, sbes_out;
-  uint16_t pwm_left = 0, pwm_right = 0;
-  uint64_t now_us() override { return t; }
-  static size_t drain(std::deque<uint8_t>& q, uint8_t* buf, size_t cap) {
-    size_t n = 0;
-    while (n < cap && !q.empty()) {
-      buf[n++] = q.front();
-      q.pop_front();
-    }
-    return n;
-  }
-  size_t companion_read(uint8_t* b, size_t c) override { return drain(to_fw, b, c); }
-  void companion_write(const uint8_t* b, size_t n) override { from_fw.insert(from_fw.end(), b, b + n); }
-  size_t gnss_read(uint8_t* b, size_t c) override { return drain(gnss, b, c); }
-  size_t sbes_read(uint8_t* b, size_t c) override { return drain(sbes, b, c); }
-  void sbes_write(const uint8_t* b, size_t n) override { sbes_out.insert(sbes_out.end(), b, b + n); }
-  void set_pwm(uint16_t l, uint16_t r) override {
-    pwm_left = l;
-    pwm_right = r;
-  }
-  size_t compass_read(uint8_t* regs, size_t cap) override {
-    if (compass.empty() || compass.front().size() > cap) return 0;
-    const auto b = compass.front();
-    compass.pop_front();
-    memcpy(regs, b.data(), b.size());
-    return b.size();
-  }
-};
-
-struct MemoryStore : ParamStore {
-  std::map<std::string, float> kv;
-  bool load(const char* n, float* v) override {
-    auto it = kv.find(n);
-    if (it == kv.end()) return false;
-    *v = it->second;
-    return true;
-  }
-  bool save(const char* n, float v) override {
-    kv[n] = v;
-    return true;
-  }
-};
-
-class Boat : public ::testing::Test {
- protected:
-  QueueHal hal;
-  MemoryStore store;
-  Vehicle fw{hal, store};
-  Link companion{255, 191};
-  std::vector<mavlink_message_t> received;
-
-  void SetUp() override { fw.init(); }
-
-  void to_fw(const mavlink_message_t& m) {
-    uint8_t buf[MAVLINK_MAX_PACKET_LEN];
-    size_t n = Link::to_bytes(m, buf);
-    hal.to_fw.insert(hal.to_fw.end(), buf, buf + n);
-  }
-  void heartbeat() {
-    mavlink_message_t m;
-    mavlink_msg_heartbeat_pack_status(255, 191, companion.tx_status(), &m, MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE);
-    to_fw(m);
-  }
-  void command(uint32_t seq, float u, float w) {
-    mavlink_message_t m;
-    mavlink_msg_asv_command_pack_status(255, 191, companion.tx_status(), &m, seq, u, w, 1, 1);
-    to_fw(m);
-  }
-  void arm(bool on, float force = 0) {
-    mavlink_message_t m;
-    mavlink_msg_command_long_pack_status(255, 191, companion.tx_status(), &m, 1, 1, MAV_CMD_COMPONENT_ARM_DISARM, 0, on ? 1.f : 0.f, force, 0, 0, 0, 0, 0);
-    to_fw(m);
-  }
-  void gnss() {
-    const char* s = "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n";
-    hal.gnss.insert(hal.gnss.end(), s, s + strlen(s));
-  }
-  void depth(uint32_t mm) {
-    std::vector<uint8_t> f = {'B', 'R', 5, 0, 0xbb, 0x04, 0, 0, static_cast<uint8_t>(mm), static_cast<uint8_t>(mm >> 8), static_cast<uint8_t>(mm >> 16), 0, 90};
-    uint16_t sum = 0;
-    for (uint8_t b : f) sum += b;
-    f.push_back(static_cast<uint8_t>(sum));
-    f.push_back(static_cast<uint8_t>(sum >> 8));
-    hal.sbes.insert(hal.sbes.end(), f.begin(), f.end());
-  }
-  // Advance time in 1 ms steps, running whatever the scheduler says is due.
-  void run_ms(int ms) {
-    for (int i = 0; i < ms; ++i) {
-      hal.t += 1000;
-      fw.poll();
-    }
-    collect();
-  }
-  void collect() {
-    mavlink_message_t m;
-    for (uint8_t b : hal.from_fw)
-      if (companion.feed(b, &m)) received.push_back(m);
-    hal.from_fw.clear();
-  }
-  std::vector<mavlink_asv_sample_t> samples() {
-    std::vector<mavlink_asv_sample_t> out;
-    for (auto& m : received)
-      if (m.msgid == MAVLINK_MSG_ID_ASV_SAMPLE) {
-        mavlink_asv_sample_t s;
-        mavlink_msg_asv_sample_decode(&m, &s);
-        out.push_back(s);
-      }
-    return out;
-  }
-  std::vector<std::string> texts() {
-    std::vector<std::string> out;
-    for (auto& m : received)
-      if (m.msgid == MAVLINK_MSG_ID_STATUSTEXT) {
-        char t[51] = {};
-        mavlink_msg_statustext_get_text(&m, t);
-        out.push_back(t);
-      }
-    return out;
-  }
-  int ack_result() {
-    for (auto it = received.rbegin(); it != received.rend(); ++it)
-      if (it->msgid == MAVLINK_MSG_ID_COMMAND_ACK) return mavlink_msg_command_ack_get_result(&*it);
-    return -1;
-  }
-  // Companion alive, sensors streaming, armed, commanding forward.
-  void get_going() {
-    for (int k = 0; k < 10; ++k) {
-      heartbeat();
-      gnss();
-      depth(2000);
-      run_ms(100);
-    }
-    arm(true);
-    run_ms(10);
-    ASSERT_EQ(ack_result(), MAV_RESULT_ACCEPTED);
-  }
-  void keep_alive(int ms, float u, bool send_heartbeat = true, bool send_command = true) {
-    for (int k = 0; k < ms / 10; ++k) {
-      if (k % 10 == 0) {
-        if (send_heartbeat) heartbeat();
-        gnss();
-        depth(2000);
-      }
-      if (send_command && k % 10 == 5 && fw.sample_seq() > 0) command(fw.sample_seq(), u, 0.0f);
-      run_ms(10);
-    }
-  }
-};
-
-}  // namespace
 
 TEST_F(Boat, OneSamplePerControlTickWithIncreasingSeqAndFreshDepthOnce) {
   depth(2470);
@@ -322,18 +162,20 @@ TEST_F(Boat, ParametersAreServedSetWithinRangeAndPersisted) {
   int values = 0;
   for (auto& r : received) values += r.msgid == MAVLINK_MSG_ID_PARAM_VALUE;
   EXPECT_EQ(values, kParamCount);
-  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, ParamId("FS_CMD_MS").id, 300.0f, MAV_PARAM_TYPE_REAL32);
+  mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, ParamId("FS_CMD_MS").id, 450.0f, MAV_PARAM_TYPE_REAL32);
   to_fw(m);
   mavlink_msg_param_set_pack_status(255, 191, companion.tx_status(), &m, 1, 1, ParamId("LOOP_HZ").id, 500.0f, MAV_PARAM_TYPE_REAL32);
   to_fw(m);
   run_ms(5);
-  EXPECT_FLOAT_EQ(store.kv["FS_CMD_MS"], 300.0f);
+  EXPECT_FLOAT_EQ(fw.params().get(kParamFsCommandMs), 450.0f);  // in force at once
+  run_ms(300);  // stored by the store task (disarmed)
+  EXPECT_FLOAT_EQ(store.kv["FS_CMD_MS"], 450.0f);
   EXPECT_EQ(store.kv.count("LOOP_HZ"), 0u);  // out of range: refused
   EXPECT_FLOAT_EQ(fw.params().get(kParamLoopHz), 5.0f);
   QueueHal hal2;
   Vehicle rebooted(hal2, store);
   rebooted.init();
-  EXPECT_FLOAT_EQ(rebooted.params().get(kParamFsCommandMs), 300.0f);
+  EXPECT_FLOAT_EQ(rebooted.params().get(kParamFsCommandMs), 450.0f);
 }
 
 TEST_F(Boat, LoopRateParameterChangesTheSampleRate) {
@@ -362,6 +204,8 @@ TEST_F(Boat, WithSigningOnUnsignedCommandsAreIgnored) {
 
 TEST_F(Boat, MotorTestSpinsOneThrusterWhileDisarmedAndStopsOnTime) {
   mavlink_message_t m;
+  heartbeat();  // a motor test needs the companion's heartbeat
+  run_ms(10);
   mavlink_msg_command_long_pack_status(255, 191, companion.tx_status(), &m, 1, 1, MAV_CMD_DO_MOTOR_TEST, 0, 2, 0, 10, 1.0f, 0, 0, 0);
   to_fw(m);
   run_ms(300);
@@ -369,6 +213,7 @@ TEST_F(Boat, MotorTestSpinsOneThrusterWhileDisarmedAndStopsOnTime) {
   EXPECT_EQ(hal.pwm_left, 1500);
   EXPECT_GT(hal.pwm_right, 1525);  // 10 %: past the dead band
   EXPECT_LT(hal.pwm_right, 1600);
+  heartbeat();
   run_ms(1000);
   EXPECT_EQ(hal.pwm_right, 1500);  // ended after 1 s
   get_going();  // armed: motor tests are refused

@@ -1,6 +1,7 @@
 // The one hardware seam. The ESP32 HAL (firmware/hal/esp32) and the POSIX
 // SITL HAL (firmware/sitl) implement it; the core never sees a board.
 #pragma once
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -24,6 +25,8 @@ class Hal {
     (void)cap;
     return 0;
   }
+  // The battery's voltage (NaN: no sense divider fitted).
+  virtual float battery_v() { return NAN; }
 };
 
 }  // namespace asv

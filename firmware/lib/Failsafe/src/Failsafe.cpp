@@ -9,7 +9,7 @@ uint16_t Failsafe::evaluate(uint64_t now_us, bool armed) const {
   if (stale(command_us_, now_us, cfg_->command_timeout_us)) flags |= kFsCommandStale;
   if (stale(fix_us_, now_us, cfg_->gnss_timeout_us)) flags |= kFsGnssLost;
   if (stale(depth_us_, now_us, cfg_->sbes_timeout_us)) flags |= kFsSbesSilent;
-  if (cfg_->loop_stall_overruns > 0 && consecutive_overruns_ >= cfg_->loop_stall_overruns) flags |= kFsLoopStall;
+  if (cfg_->loop_stall_ticks > 0 && consecutive_late_ >= cfg_->loop_stall_ticks) flags |= kFsLoopStall;
   return flags;
 }
 

@@ -19,6 +19,9 @@ class Link {
   void set_signing_key(const uint8_t key[32], uint64_t timestamp);
   void clear_signing();
   bool signing() const { return status_.signing != nullptr; }
+  const uint8_t* signing_key() const { return signing_.secret_key; }
+  // The signing timestamp now (it only rises): stored so a reboot never reuses one.
+  uint64_t signing_timestamp() const { return signing_.timestamp; }
 
   // Feed one received byte; true when `out` holds a message that passed CRC (and signature, if signing).
   bool feed(uint8_t c, mavlink_message_t* out);

@@ -24,11 +24,30 @@ int Params::find(const char* name, size_t max_len) const {
   return -1;
 }
 
+bool Params::in_range(size_t i, float value) const { return i < count_ && isfinite(value) && value >= defs_[i].min && value <= defs_[i].max; }
+
 bool Params::set(size_t i, float value) {
-  if (i >= count_ || !isfinite(value) || value < defs_[i].min || value > defs_[i].max) return false;
+  if (!in_range(i, value)) return false;
+  if (values_[i] != value) dirty_ |= 1u << i;
   values_[i] = value;
-  if (store_) store_->save(defs_[i].name, value);
   return true;
+}
+
+void Params::reset_to_defaults() {
+  for (size_t i = 0; i < count_; ++i) {
+    values_[i] = defs_[i].def;
+    dirty_ |= 1u << i;
+  }
+}
+
+int Params::persist_one() {
+  for (size_t i = 0; i < count_; ++i) {
+    if (!(dirty_ & (1u << i))) continue;
+    if (!store_ || !store_->save(defs_[i].name, values_[i])) return -2 - static_cast<int>(i);
+    dirty_ &= ~(1u << i);
+    return static_cast<int>(i);
+  }
+  return -1;
 }
 
 }  // namespace asv

@@ -1,5 +1,7 @@
 #include "Sbes.h"
 
+#include <math.h>
+
 namespace asv {
 
 namespace {
@@ -73,8 +75,25 @@ bool PingParser::finish(uint64_t now_us) {
   } else {
     return false;
   }
+  reading_.bottom = reading_.confidence > 0;  // Ping: confidence 0 is "no bottom found"
+  if (!reading_.bottom) reading_.depth_m = NAN;
   reading_.time_us = now_us;
   return true;
+}
+
+size_t PingParser::build_set_speed_of_sound(uint32_t mm_per_s, uint8_t* out, size_t cap) {
+  constexpr size_t kLen = 8 + 4 + 2;
+  if (cap < kLen) return 0;
+  const uint8_t frame[12] = {'B', 'R', 4, 0, kSetSpeedOfSound & 0xff, kSetSpeedOfSound >> 8, 0, 0, static_cast<uint8_t>(mm_per_s), static_cast<uint8_t>(mm_per_s >> 8),
+                             static_cast<uint8_t>(mm_per_s >> 16), static_cast<uint8_t>(mm_per_s >> 24)};
+  uint16_t sum = 0;
+  for (size_t i = 0; i < 12; ++i) {
+    out[i] = frame[i];
+    sum += frame[i];
+  }
+  out[12] = static_cast<uint8_t>(sum & 0xff);
+  out[13] = static_cast<uint8_t>(sum >> 8);
+  return kLen;
 }
 
 size_t PingParser::build_request(uint16_t message_id, uint8_t* out, size_t cap) {
@@ -94,21 +113,28 @@ size_t PingParser::build_request(uint16_t message_id, uint8_t* out, size_t cap) 
 
 bool NmeaDepthParser::feed(uint8_t c, uint64_t now_us) {
   if (!nmea_.feed(c)) return false;
-  float depth;
+  float depth = 0.0f;
+  bool bottom = true;
   if (nmea_.is("DBT")) {
-    if (!parse_float(nmea_.field(2), &depth)) {  // metres missing: use feet
-      float feet;
-      if (!parse_float(nmea_.field(0), &feet)) return false;
-      depth = feet * 0.3048f;
+    if (!parse_float(nmea_.field(2), &depth)) {  // metres missing: use feet, then fathoms
+      float feet, fathoms;
+      if (parse_float(nmea_.field(0), &feet)) {
+        depth = feet * 0.3048f;
+      } else if (parse_float(nmea_.field(4), &fathoms)) {
+        depth = fathoms * 1.8288f;
+      } else {
+        bottom = false;  // every depth field empty: the sounder has lost the bottom
+      }
     }
   } else if (nmea_.is("DPT")) {
-    if (!parse_float(nmea_.field(0), &depth)) return false;
+    if (!parse_float(nmea_.field(0), &depth)) bottom = false;
   } else {
     return false;
   }
-  if (depth < 0.0f) return false;
-  reading_.depth_m = depth;
-  reading_.confidence = 100;
+  if (bottom && depth < 0.0f) return false;
+  reading_.bottom = bottom;
+  reading_.depth_m = bottom ? depth : NAN;
+  reading_.confidence = bottom ? 100 : 0;
   reading_.time_us = now_us;
   return true;
 }
@@ -122,7 +148,7 @@ bool SbesSchedule::request_due(uint64_t now_us) {
 
 bool SbesSchedule::take_fresh(const DepthReading& r, uint64_t now_us) {
   if (r.time_us == 0 || r.time_us <= last_taken_us_ || r.time_us > now_us) return false;
-  if (now_us - r.time_us > interval_us_) return false;
+  if (now_us - r.time_us > max_age_us_) return false;
   last_taken_us_ = r.time_us;
   return true;
 }

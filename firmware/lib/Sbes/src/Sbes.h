@@ -17,10 +17,15 @@
 
 namespace asv {
 
+// A reading without a bottom (an NMEA sentence with empty depth fields, a Ping
+// reading at confidence 0) is still a reading: the sounder is alive. It has
+// bottom = false and no depth; what the boat does then is one rule for both
+// protocols (the Vehicle's SBES_NOBOT).
 struct DepthReading {
   float depth_m = 0.0f;
   uint8_t confidence = 0;  // %
   uint64_t time_us = 0;    // firmware time the reading was received (0: none yet)
+  bool bottom = true;      // false: the sounder reported no bottom (depth_m is NaN)
 };
 
 class PingParser {
@@ -28,6 +33,7 @@ class PingParser {
   static constexpr uint16_t kDistanceSimple = 1211;
   static constexpr uint16_t kDistance = 1212;
   static constexpr uint16_t kGeneralRequest = 6;
+  static constexpr uint16_t kSetSpeedOfSound = 1002;
   static constexpr size_t kMaxPayload = 64;
   // A frame's bytes arrive back to back; a longer silence means the frame was cut.
   static constexpr uint32_t kFrameGapUs = 5000;
@@ -40,6 +46,8 @@ class PingParser {
 
   // A general_request asking for `message_id`; returns its length (12) or 0 if cap is too small.
   static size_t build_request(uint16_t message_id, uint8_t* out, size_t cap);
+  // set_speed_of_sound (1002, u32 mm/s); returns its length (14) or 0 if cap is too small.
+  static size_t build_set_speed_of_sound(uint32_t mm_per_s, uint8_t* out, size_t cap);
 
  private:
   bool finish(uint64_t now_us);
@@ -73,18 +81,23 @@ class NmeaDepthParser {
 // Fixed-interval ping requests and the "never report a stale reading as new" rule.
 class SbesSchedule {
  public:
-  explicit SbesSchedule(uint32_t ping_interval_us = 100000) : interval_us_(ping_interval_us) {}
+  explicit SbesSchedule(uint32_t ping_interval_us = 100000) : interval_us_(ping_interval_us), max_age_us_(ping_interval_us) {}
   void set_interval_us(uint32_t us) { interval_us_ = us; }
+  // How old a reading may be and still be new to a sample: a Ping's ping
+  // interval; an NMEA sounder's readings come at its own rate, so there one
+  // control period.
+  void set_max_age_us(uint32_t us) { max_age_us_ = us; }
   uint32_t interval_us() const { return interval_us_; }
   // True when a request is due at now_us (and schedules the next one).
   bool request_due(uint64_t now_us);
   // Whether `r` is a new reading for a sample taken at now_us: received since
-  // the previous sample that took one, and no older than one ping interval.
+  // the previous sample that took one, and no older than the maximum age.
   // Marks it taken, so the same reading is never fresh twice.
   bool take_fresh(const DepthReading& r, uint64_t now_us);
 
  private:
   uint32_t interval_us_;
+  uint32_t max_age_us_;
   uint64_t next_us_ = 0;
   uint64_t last_taken_us_ = 0;
 };

@@ -8,6 +8,10 @@ size_t Scheduler::poll() {
     Task& t = tasks_[i];
     const uint64_t now = clock_(clock_ctx_);
     if (now < t.next_us) continue;
+    const uint64_t lateness = t.next_us == 0 ? 0 : now - t.next_us;
+    const uint32_t late_us = lateness > UINT32_MAX ? UINT32_MAX : static_cast<uint32_t>(lateness);
+    if (late_us > t.max_lateness_us) t.max_lateness_us = late_us;
+    t.last_late = late_us > t.period_us / 10;
     // Fixed rate: the next slot follows this one; after a long stall, resync.
     t.next_us = (t.next_us == 0 || now - t.next_us >= t.period_us) ? now + t.period_us : t.next_us + t.period_us;
     t.run(t.ctx, now);

@@ -1,6 +1,10 @@
 // A task table: each periodic job has a rate and a time budget; a run that
 // exceeds its budget is counted as an overrun (reported in ASV_SAMPLE and
-// SYS_STATUS). Time comes from an injected clock, so tests drive it exactly.
+// SYS_STATUS). Separately, a run that starts more than a tenth of its period
+// after its slot is late: lateness is what a stalled loop looks like from
+// inside (a blocked UART write or a flash erase elsewhere in the loop), where
+// a task's own duration says nothing. Time comes from an injected clock, so
+// tests drive it exactly.
 #pragma once
 #include <stddef.h>
 #include <stdint.h>
@@ -19,6 +23,8 @@ struct Task {
   uint32_t overruns;
   uint32_t max_duration_us;
   bool last_overran;
+  uint32_t max_lateness_us;  // the latest start after its slot
+  bool last_late;            // the last run started > period / 10 after its slot
 };
 
 class Scheduler {
