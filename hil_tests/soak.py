@@ -250,7 +250,7 @@ def firmware_params() -> dict[str, float]:
     """The parameter table's names and defaults, read from the firmware source (the one definition)."""
     src = (HERE.parent / "firmware" / "lib" / "Control" / "src" / "Vehicle.cpp").read_text()
     table = src[src.index("kParamDefs[kParamCount] = {") :]
-    rows = re.findall(r'\{"([A-Z_]+)",\s*([-0-9.e]+)f,\s*([-0-9.e]+)f,\s*([-0-9.e]+)f\}', table[: table.index("};")])
+    rows = re.findall(r'\{"([A-Z_]+)",\s*([-0-9.e]+)f,\s*([-0-9.e]+)f,\s*([-0-9.e]+)f,\s*(?:true|false)\}', table[: table.index("};")])
     return {name: float(default) for name, _lo, _hi, default in rows}
 
 

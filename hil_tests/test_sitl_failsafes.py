@@ -147,8 +147,16 @@ def test_corrupted_bytes_are_dropped_without_a_wrong_command(fw, gcs):
     # The garbage's 0xFD 0xFF opens a MAVLink2 frame of 255 payload bytes that swallows the next
     # commands (1.6 s of them here): the firmware goes "commands stale" (neutral) until the parser
     # finds a good frame again, as any MAVLink parser would.
+    # The heartbeats swallowed with them trip the heartbeat failsafe, which latches: the boat stays
+    # neutral until the companion arms again (the explicit resume).
     drive(fw, gcs, 3.0, surge=0.3)
     assert all(left >= 1500 and right >= 1500 for t, left, right in fw.pwm_log if t >= t_bad)  # the corrupted "full reverse" never applied
+    latched = gcs.of("ASV_SAMPLE")[-1].failsafe >> 8
+    assert latched in (0, 2), latched  # at most the heartbeat's latch
+    if latched:
+        assert fw.pwm == (1500, 1500)
+        gcs.arm()
+        drive(fw, gcs, 1.0, surge=0.3)
     assert fw.pwm == steady  # and driving again as before
     assert fw.proc.poll() is None
 

@@ -15,7 +15,13 @@
       <entry value="4" name="ASV_FAILSAFE_COMMAND_STALE"><description>No fresh ASV_COMMAND within the command timeout.</description></entry>
       <entry value="8" name="ASV_FAILSAFE_GNSS_LOST"><description>No GNSS fix within the GNSS timeout.</description></entry>
       <entry value="16" name="ASV_FAILSAFE_SBES_SILENT"><description>No echosounder reading within the SBES timeout.</description></entry>
-      <entry value="32" name="ASV_FAILSAFE_LOOP_STALL"><description>The control loop missed its deadline repeatedly.</description></entry>
+      <entry value="32" name="ASV_FAILSAFE_LOOP_STALL"><description>The control loop ran late repeatedly (FS_STALL_N ticks), or the output guard found it silent for 200 ms.</description></entry>
+      <entry value="64" name="ASV_FAILSAFE_BATTERY_LOW"><description>The battery below BATT_FS_V (or not sensed while BATT_FS_V is set).</description></entry>
+      <entry value="512" name="ASV_FAILSAFE_LATCHED_HEARTBEAT_LOST"><description>Latched (bit 2 shifted by 8): the heartbeat failsafe happened while armed; thrust stays neutral until the companion arms again, the explicit resume.</description></entry>
+      <entry value="2048" name="ASV_FAILSAFE_LATCHED_GNSS_LOST"><description>Latched GNSS failsafe (bit 8 shifted by 8).</description></entry>
+      <entry value="4096" name="ASV_FAILSAFE_LATCHED_SBES_SILENT"><description>Latched echosounder failsafe (bit 16 shifted by 8).</description></entry>
+      <entry value="8192" name="ASV_FAILSAFE_LATCHED_LOOP_STALL"><description>Latched loop-stall failsafe (bit 32 shifted by 8).</description></entry>
+      <entry value="16384" name="ASV_FAILSAFE_LATCHED_BATTERY_LOW"><description>Latched battery failsafe (bit 64 shifted by 8).</description></entry>
     </enum>
   </enums>
   <messages>
@@ -34,8 +40,8 @@
       <field type="uint32_t" name="command_latency_us" units="us">Firmware time from the sample a command answered to that command's arrival (last command).</field>
       <field type="uint16_t" name="pwm_left_us" units="us">Pulse width applied to the left thruster this tick.</field>
       <field type="uint16_t" name="pwm_right_us" units="us">Pulse width applied to the right thruster this tick.</field>
-      <field type="uint16_t" name="failsafe" enum="ASV_FAILSAFE" display="bitmask">Failsafes holding the thrusters at neutral.</field>
-      <field type="uint16_t" name="loop_overruns">Control ticks that overran their time budget since boot.</field>
+      <field type="uint16_t" name="failsafe" enum="ASV_FAILSAFE" display="bitmask">Failsafes holding the thrusters at neutral: the conditions live now in the low byte, those latched while armed in the high byte (held until the companion arms again).</field>
+      <field type="uint16_t" name="loop_overruns">Task runs that overran their time budget since boot (all tasks).</field>
       <field type="uint8_t" name="depth_confidence" units="%">Echosounder confidence of the reading (NMEA sounders: 100).</field>
       <field type="uint8_t" name="depth_fresh">1 if the reading arrived since the previous sample, else 0 (a reading is never reported fresh twice).</field>
       <field type="uint8_t" name="fix_type" enum="GPS_FIX_TYPE">GNSS fix type.</field>

@@ -16,7 +16,7 @@ import numpy as np
 
 from .link import Link, LinkLost
 from .mission import parse_link
-from .supervisor import FAILSAFE_NAMES
+from .supervisor import FAILSAFE_LATCH_SHIFT, FAILSAFE_NAMES
 
 FIX_NAMES = {0: "no GPS", 1: "no fix", 2: "2D fix", 3: "3D fix", 4: "DGPS", 5: "RTK float", 6: "RTK fixed"}
 
@@ -130,7 +130,10 @@ def status(url: str, seconds: float = 3.0) -> dict:
         "gnss": None if last is None else {"fix": FIX_NAMES.get(last.fix_type, str(last.fix_type)), "satellites": last.satellites, "hdop": round(last.hdop, 2), "lat": last.lat * 1e-7, "lon": last.lon * 1e-7},
         "compass": compass_figures(s),
         "echosounder": sbes_figures(s),
-        "failsafes": [] if last is None else [name for bit, name in {1: "not armed", **FAILSAFE_NAMES}.items() if last.failsafe & bit],
+        "failsafes": []
+        if last is None
+        else [name for bit, name in {1: "not armed", **FAILSAFE_NAMES}.items() if last.failsafe & bit]
+        + [f"latched: {name}" for bit, name in FAILSAFE_NAMES.items() if last.failsafe & (bit << FAILSAFE_LATCH_SHIFT)],
         "loop_overruns": None if last is None else last.loop_overruns,
         "parameters": dict(sorted(heard["params"].items())),
         "recent_messages": heard["texts"][-5:],

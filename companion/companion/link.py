@@ -30,15 +30,36 @@ class Transport:
     def close(self) -> None: ...
 
 
+def open_serial(device: str, baud: int):
+    """The port opened without toggling DTR or RTS. pyserial's defaults assert
+    both on open, and on an ESP32 DevKit those lines drive the auto-program
+    circuit (EN and GPIO0): a companion (re)connecting would reset the boat.
+    Setting them before ``open()`` keeps them released from the first moment."""
+    import serial
+
+    port = serial.Serial()
+    port.port = device
+    port.baudrate = baud
+    port.timeout = 0
+    port.write_timeout = 1.0
+    port.exclusive = False
+    port.dsrdtr = False
+    port.rtscts = False
+    port.dtr = False
+    port.rts = False
+    try:
+        port.open()
+    except (serial.SerialException, OSError, ValueError) as e:
+        raise LinkLost(f"serial port {device}: {e}") from e
+    return port
+
+
 class SerialTransport(Transport):
     def __init__(self, device: str, baud: int):
         import serial
 
         self.device = device
-        try:
-            self.port = serial.Serial(device, baud, timeout=0, write_timeout=1.0, exclusive=False)
-        except (serial.SerialException, OSError) as e:
-            raise LinkLost(f"serial port {device}: {e}") from e
+        self.port = open_serial(device, baud)
 
     def read(self) -> bytes:
         import serial

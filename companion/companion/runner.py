@@ -184,7 +184,11 @@ class MissionRun:
                 if self._wait_for("ASV_SAMPLE", 2.0) is not None:
                     self.log.event("link back; resuming")
                     self.last_sample_wall = time.monotonic()
-                    self.link.arm(True)  # the firmware disarms nothing on link loss, but re-assert
+                    # The firmware latched the heartbeat failsafe (and disarms after FS_DISARM_MS): a
+                    # heartbeat first, then the arming, which while armed is the explicit resume.
+                    self.link.heartbeat()
+                    self.link.arm(True)
+                    self.log.event("resume asked (arming again): the firmware latches a lost heartbeat")
                     return None
             except LinkLost:
                 time.sleep(0.5)

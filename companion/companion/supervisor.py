@@ -9,7 +9,10 @@ import numpy as np
 
 from .mission import Mission, point_in_polygon
 
-FAILSAFE_NAMES = {2: "companion heartbeat lost", 4: "commands stale", 8: "GNSS fix lost", 16: "echosounder silent", 32: "control loop stalled"}
+FAILSAFE_NAMES = {2: "companion heartbeat lost", 4: "commands stale", 8: "GNSS fix lost", 16: "echosounder silent", 32: "control loop stalled", 64: "battery low"}
+FAILSAFE_LATCH_SHIFT = 8
+"""The firmware's failsafe field: the conditions live now in the low byte, those latched while armed
+(held until the companion arms again) shifted into the high byte (firmware/lib/Failsafe/src/Failsafe.h)."""
 
 
 @dataclass(frozen=True)

@@ -146,3 +146,33 @@ def test_a_command_the_port_cannot_take_is_a_link_loss_not_a_crash(tmp_path):
         run.link.close()
         os.close(master)
         os.close(slave)
+
+
+def test_the_serial_port_opens_without_asserting_dtr_or_rts():
+    """pyserial asserts DTR and RTS on open by default; on an ESP32 DevKit they drive
+    EN and GPIO0 through the auto-program circuit, so a companion reconnecting would
+    reset the boat. The link opens the port with both released (pyserial on a real pty)."""
+    import serial
+
+    from companion.link import SerialTransport, open_serial
+
+    master, slave = os.openpty()
+    try:
+        default = serial.Serial(os.ttyname(slave), 921600, timeout=0)
+        assert default.dtr and default.rts  # what the link must not do
+        default.close()
+        port = open_serial(os.ttyname(slave), 921600)
+        assert port.is_open and port.dtr is False and port.rts is False and not port.dsrdtr and not port.rtscts
+        port.close()
+        t = SerialTransport(os.ttyname(slave), 921600)
+        assert t.port.dtr is False and t.port.rts is False
+        os.write(master, b"\xfd")
+        deadline = time.monotonic() + 2.0
+        got = b""
+        while not got and time.monotonic() < deadline:
+            got = t.read()
+        assert got == b"\xfd"  # and it is a working link
+        t.close()
+    finally:
+        os.close(master)
+        os.close(slave)
