@@ -21,7 +21,7 @@ if(ASV_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage feedback from the core too, not just the targets
 endif()
 if(ASV_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)  # a finding fails the run
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -61,6 +61,16 @@ endif()
 # SITL: the real core on a POSIX HAL (pty companion link, UDP world port).
 add_executable(asv_sitl sitl/sitl_main.cpp)
 target_link_libraries(asv_sitl PRIVATE asv_core util)
+
+# The board layer (hal/esp32 + src/main.cpp) compiled against firmware/esp32_api, the
+# Arduino-ESP32 2.0.17 / ArduinoJson 7 API declared for the host: an API slip in the code
+# no host test runs fails the build here (objects only, never linked; no ESP32 toolchain needed).
+add_library(asv_esp32_api_check OBJECT hal/esp32/Esp32Hal.cpp src/main.cpp)
+target_include_directories(asv_esp32_api_check BEFORE PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/esp32_api" "${CMAKE_CURRENT_SOURCE_DIR}/hal/esp32")
+target_link_libraries(asv_esp32_api_check PRIVATE asv_core)
+target_compile_definitions(asv_esp32_api_check PRIVATE ARDUINO=10819 ESP32=1 ARDUINO_ARCH_ESP32=1)
+target_compile_options(asv_esp32_api_check PRIVATE -Werror -Wno-missing-field-initializers)
+set_target_properties(asv_esp32_api_check PROPERTIES CXX_EXTENSIONS ON)  # gnu++17, as platformio.ini builds it
 
 # Benchmark of one control period (instructions under callgrind, heap allocations after init).
 add_executable(asv_bench_tick bench/bench_tick.cpp)

@@ -26,3 +26,22 @@ def test_check_only_fails_clearly_when_nothing_answers():
         os.close(slave)
     assert r.returncode == 1
     assert "no heartbeat" in r.stderr and "baud rate" in r.stderr
+
+
+def test_flashing_writes_boot_app0_with_the_other_images_and_names_what_is_missing(tmp_path):
+    sys.path.insert(0, str(ROOT / "tools"))
+    import flash
+
+    build = tmp_path / "esp32dev"
+    build.mkdir()
+    for name in ("bootloader.bin", "partitions.bin", "firmware.bin"):
+        (build / name).write_bytes(b"\xe9")
+    boot = tmp_path / "boot_app0.bin"
+    try:
+        flash.flash_parts(build / "firmware.bin", boot)
+        raise AssertionError("flashed without boot_app0.bin")
+    except SystemExit as e:
+        assert "boot_app0.bin" in str(e)
+    boot.write_bytes(b"\xff")
+    parts = dict(flash.flash_parts(build / "firmware.bin", boot))
+    assert parts == {"0x1000": build / "bootloader.bin", "0x8000": build / "partitions.bin", "0xe000": boot, "0x10000": build / "firmware.bin"}

@@ -42,6 +42,11 @@ def table(facts: dict) -> str:
         f"| compass (BNO055, 3.3 V, address 0x28) | GPIO {c['CompassSdaPin']} SDA, GPIO {c['CompassSclPin']} SCL | I2C | "
         f"{c['CompassI2cHz'] // 1000} kHz; optional: without it the heading comes from the GNSS course |"
     )
+    if "BatterySensePin" in c:
+        rows.append(
+            f"| battery sense (100 kΩ from battery +, 10 kΩ to GND, midpoint to the pin) | GPIO {c['BatterySensePin']} | ADC1 | "
+            "0–3.1 V at the pin (11 dB): up to about 34 V of battery; optional (BATT_ARM_V / BATT_FS_V stay 0 without it) |"
+        )
     return "\n".join(rows)
 
 

@@ -9,9 +9,11 @@ static asv::esp32::LittleFsParamStore store;
 static asv::Vehicle vehicle(hal, store);
 
 void setup() {
-  hal.begin();
-  store.begin();
-  vehicle.init();
+  hal.begin();  // neutral pulses first
+  const bool store_ok = store.begin();  // the first boot formats the partition: seconds, before the watchdog
+  vehicle.init(asv::esp32::Esp32Hal::reset_reason(), store_ok);
+  hal.start_guard(&vehicle.guard());
+  hal.start_watchdog();
 }
 
 void loop() {

@@ -21,7 +21,7 @@ using namespace asv;
 // MAVLink copies all 16 bytes of a param_id: never hand it a shorter literal.
 struct ParamId {
   char id[16] = {};
-  explicit ParamId(const char* name) { strncpy(id, name, sizeof id); }
+  explicit ParamId(const char* name) { memcpy(id, name, strnlen(name, sizeof id)); }
 };
 
 struct QueueHal : Hal {

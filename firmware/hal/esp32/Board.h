@@ -2,6 +2,7 @@
 // "esp32dev"): the one place pins, UARTs, baud rates and PWM channels live.
 // docs/hardware.md's wiring table is checked against this file by a test.
 #pragma once
+#include <stddef.h>
 #include <stdint.h>
 
 namespace board {
@@ -28,8 +29,22 @@ constexpr uint8_t kPwmResolutionBits = 16;
 constexpr int8_t kCompassSdaPin = 21;  // BNO055 compass, I2C (the ESP32's default pins)
 constexpr int8_t kCompassSclPin = 22;
 constexpr uint32_t kCompassI2cHz = 400000;
+constexpr int8_t kBatterySensePin = 35;  // battery through a 100k/10k divider (ADC1: works with Wi-Fi off or on)
 // WIRING-TABLE-END
 
-constexpr uint32_t kLoopTickUs = 1000;  // hardware timer: the scheduler runs every millisecond
+constexpr float kBatteryDividerRatio = 11.0f;  // (100k + 10k) / 10k: 3S-4S LiPo reads 1.0-1.5 V at the pin
+constexpr float kBatteryMinPinV = 0.2f;        // below: no divider fitted (a floating or grounded pin), no voltage
+
+// Serial driver buffers, set before begin(): the link at 921600 fills 256 B in 2.8 ms of any stall,
+// and a 0 B TX buffer makes every write wait for the UART FIFO.
+constexpr size_t kCompanionRxBuffer = 2048;
+constexpr size_t kCompanionTxBuffer = 1024;
+constexpr size_t kSensorRxBuffer = 512;
+constexpr size_t kSensorTxBuffer = 256;
+
+constexpr uint32_t kGuardPeriodUs = 10000;  // the output guard's check, in the esp_timer task
+constexpr uint32_t kLoopWatchdogS = 1;      // the task watchdog on the loop task: reboots after 1 s hung
+
+constexpr uint32_t kLoopTickMs = 1;  // the scheduler runs every FreeRTOS tick (1 kHz in Arduino-ESP32 2.0.x)
 
 }  // namespace board

@@ -3,21 +3,30 @@
 #include <ArduinoJson.h>
 #include <LittleFS.h>
 #include <Wire.h>
+#include <esp_log.h>
+#include <esp_system.h>
+#include <esp_task_wdt.h>
+#include <esp_timer.h>
 
 #include "Compass.h"
-#include <esp_timer.h>
 
 namespace asv {
 namespace esp32 {
 
 namespace {
-SemaphoreHandle_t g_tick = nullptr;
-void IRAM_ATTR on_tick(void*) {
-  BaseType_t woken = pdFALSE;
-  xSemaphoreGiveFromISR(g_tick, &woken);
-  if (woken) portYIELD_FROM_ISR();
-}
 constexpr const char* kParamsPath = "/params.json";
+constexpr const char* kKeyPath = "/signing.key";
+constexpr uint16_t kI2cTimeoutMs = 5;           // a stuck bus costs 5 ms, not the default 50
+constexpr uint16_t kCompassFailuresToProbe = 10;  // one second of failed reads at 10 Hz
+constexpr uint32_t kProbeEveryMs = 5000;
+
+OutputGuard* g_guard = nullptr;
+
+// The esp_timer task (task context, not an ISR): the loop's independence from itself.
+void guard_check(void*) {
+  OutputGuard* g = g_guard;
+  if (g && g->check(static_cast<uint64_t>(esp_timer_get_time()))) Esp32Hal::write_pwm(g->neutral_us(), g->neutral_us());
+}
 
 // Read n registers from `reg` on; false if the device did not answer them all.
 bool i2c_read(uint8_t reg, uint8_t* out, size_t n) {
@@ -35,57 +44,149 @@ bool i2c_write(uint8_t reg, uint8_t value) {
   Wire.write(value);
   return Wire.endTransmission() == 0;
 }
+
+void hex(const uint8_t* in, size_t n, char* out) {
+  static const char digits[] = "0123456789abcdef";
+  for (size_t i = 0; i < n; ++i) {
+    out[2 * i] = digits[in[i] >> 4];
+    out[2 * i + 1] = digits[in[i] & 15];
+  }
+}
+
+int nibble(char c) { return c >= '0' && c <= '9' ? c - '0' : (c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1); }
 }  // namespace
 
 void Esp32Hal::begin() {
+  // The companion link is UART0, which the ROM, the IDF and the Arduino core also print on:
+  // silence what the firmware can (the ROM's boot banner needs GPIO15 low at reset, docs/hardware.md).
+  esp_log_level_set("*", ESP_LOG_NONE);
+  companion_->setRxBufferSize(board::kCompanionRxBuffer);
+  companion_->setTxBufferSize(board::kCompanionTxBuffer);
   companion_->begin(board::kCompanion.baud);
+  companion_->setDebugOutput(false);
+  sbes_->setRxBufferSize(board::kSensorRxBuffer);
+  sbes_->setTxBufferSize(board::kSensorTxBuffer);
   sbes_->begin(board::kEchosounder.baud, SERIAL_8N1, board::kEchosounder.rx_pin, board::kEchosounder.tx_pin);
+  gnss_->setRxBufferSize(board::kSensorRxBuffer);
+  gnss_->setTxBufferSize(board::kSensorTxBuffer);
   gnss_->begin(board::kGnss.baud, SERIAL_8N1, board::kGnss.rx_pin, board::kGnss.tx_pin);
   ledcSetup(board::kPwmLeftChannel, board::kPwmFrequencyHz, board::kPwmResolutionBits);
   ledcSetup(board::kPwmRightChannel, board::kPwmFrequencyHz, board::kPwmResolutionBits);
   ledcAttachPin(board::kPwmLeftPin, board::kPwmLeftChannel);
   ledcAttachPin(board::kPwmRightPin, board::kPwmRightChannel);
-  set_pwm(1500, 1500);  // neutral before anything else runs
+  write_pwm(1500, 1500);  // neutral before anything else runs
+  analogSetPinAttenuation(board::kBatterySensePin, ADC_11db);
   Wire.begin(board::kCompassSdaPin, board::kCompassSclPin, board::kCompassI2cHz);
-  uint8_t id = 0;
+  Wire.setTimeOut(kI2cTimeoutMs);
   delay(700);  // the BNO055 boots in about 650 ms
-  compass_ = i2c_read(CompassParser::kRegChipId, &id, 1) && id == CompassParser::kChipId &&
-             i2c_write(CompassParser::kRegOprMode, CompassParser::kModeNdof);  // 9-axis fusion, heading from the magnetometer
-  delay(20);  // mode switch time from CONFIGMODE
-  g_tick = xSemaphoreCreateBinary();
-  const esp_timer_create_args_t args = {.callback = &on_tick, .arg = nullptr, .dispatch_method = ESP_TIMER_TASK, .name = "asv_tick", .skip_unhandled_events = true};
-  esp_timer_handle_t timer;
-  esp_timer_create(&args, &timer);
-  esp_timer_start_periodic(timer, board::kLoopTickUs);
+  compass_ = probe_compass();
+  last_wake_ = xTaskGetTickCount();
 }
 
-void Esp32Hal::wait_tick() { xSemaphoreTake(g_tick, portMAX_DELAY); }
+bool Esp32Hal::probe_compass() {
+  uint8_t id = 0;
+  const bool ok = i2c_read(CompassParser::kRegChipId, &id, 1) && id == CompassParser::kChipId &&
+                  i2c_write(CompassParser::kRegOprMode, CompassParser::kModeNdof);  // 9-axis fusion, heading from the magnetometer
+  if (ok) delay(20);  // mode switch time from CONFIGMODE
+  return ok;
+}
+
+void Esp32Hal::start_guard(OutputGuard* guard) {
+  g_guard = guard;
+  const esp_timer_create_args_t args = {.callback = &guard_check, .arg = nullptr, .dispatch_method = ESP_TIMER_TASK, .name = "asv_guard", .skip_unhandled_events = true};
+  esp_timer_handle_t timer;
+  // A guard that did not start is no guard: abort (and reboot) rather than run without it.
+  ESP_ERROR_CHECK(esp_timer_create(&args, &timer));
+  ESP_ERROR_CHECK(esp_timer_start_periodic(timer, board::kGuardPeriodUs));
+}
+
+void Esp32Hal::start_watchdog() {
+  // IDF 4.4: on the running task watchdog this sets the timeout and the panic (reboot) on expiry;
+  // enableLoopWDT subscribes the loop task, which Arduino feeds after every loop().
+  ESP_ERROR_CHECK(esp_task_wdt_init(board::kLoopWatchdogS, true));
+  enableLoopWDT();
+}
+
+void Esp32Hal::wait_tick() { vTaskDelayUntil(&last_wake_, pdMS_TO_TICKS(board::kLoopTickMs)); }
 
 uint64_t Esp32Hal::now_us() { return static_cast<uint64_t>(esp_timer_get_time()); }
 
 size_t Esp32Hal::read(HardwareSerial* port, uint8_t* buf, size_t cap) {
   const int n = port->available();
   if (n <= 0) return 0;
-  return port->readBytes(buf, static_cast<size_t>(n) < cap ? static_cast<size_t>(n) : cap);
+  return port->read(buf, static_cast<size_t>(n) < cap ? static_cast<size_t>(n) : cap);  // read(): no timeout, unlike readBytes
 }
 
-void Esp32Hal::set_pwm(uint16_t left_us, uint16_t right_us) {
+void Esp32Hal::write(HardwareSerial* port, const uint8_t* buf, size_t len) {
+  const int room = port->availableForWrite();
+  if (room < 0 || static_cast<size_t>(room) < len) {  // never wait for the UART: drop the message, count it
+    tx_dropped_ += static_cast<uint32_t>(len);
+    return;
+  }
+  port->write(buf, len);
+}
+
+void Esp32Hal::write_pwm(uint16_t left_us, uint16_t right_us) {
   const uint32_t period_us = 1000000 / board::kPwmFrequencyHz;
   const uint32_t full = (1u << board::kPwmResolutionBits) - 1;
   ledcWrite(board::kPwmLeftChannel, static_cast<uint32_t>(left_us) * full / period_us);
   ledcWrite(board::kPwmRightChannel, static_cast<uint32_t>(right_us) * full / period_us);
 }
 
+void Esp32Hal::set_pwm(uint16_t left_us, uint16_t right_us) { write_pwm(left_us, right_us); }
+
 size_t Esp32Hal::compass_read(uint8_t* regs, size_t cap) {
-  if (!compass_ || cap < CompassParser::kRegisterBytes) return 0;
-  if (!i2c_read(CompassParser::kRegEulData, regs, 6) || !i2c_read(CompassParser::kRegCalibStat, regs + 6, 1)) return 0;
+  if (cap < CompassParser::kRegisterBytes) return 0;
+  if (!compass_) {
+    // Absent at boot (slow to start, or plugged in later): look again every few seconds.
+    const uint32_t now = millis();
+    if (static_cast<int32_t>(now - next_probe_ms_) < 0) return 0;
+    next_probe_ms_ = now + kProbeEveryMs;
+    compass_ = probe_compass();
+    compass_failures_ = 0;
+    if (!compass_) return 0;
+  }
+  uint8_t mode = 0;
+  // A BNO055 that reset (ESD, a brown-out) is back in CONFIGMODE with a heading of 0: set its mode again, no reading.
+  if (!i2c_read(CompassParser::kRegOprMode, &mode, 1) || (mode & 0x0f) != CompassParser::kModeNdof ||
+      !i2c_read(CompassParser::kRegEulData, regs, 6) || !i2c_read(CompassParser::kRegCalibStat, regs + 6, 1)) {
+    if (++compass_failures_ >= kCompassFailuresToProbe) compass_ = false;
+    else if (mode != 0 && (mode & 0x0f) != CompassParser::kModeNdof) i2c_write(CompassParser::kRegOprMode, CompassParser::kModeNdof);
+    return 0;
+  }
+  compass_failures_ = 0;
   return CompassParser::kRegisterBytes;
 }
 
-bool LittleFsParamStore::begin() { return LittleFS.begin(/*formatOnFail=*/true); }
+float Esp32Hal::battery_v() {
+  const float pin_v = static_cast<float>(analogReadMilliVolts(board::kBatterySensePin)) * 0.001f;
+  return pin_v < board::kBatteryMinPinV ? NAN : pin_v * board::kBatteryDividerRatio;
+}
+
+const char* Esp32Hal::reset_reason() {
+  switch (esp_reset_reason()) {
+    case ESP_RST_POWERON: return "power on";
+    case ESP_RST_EXT: return "reset pin";
+    case ESP_RST_SW: return "software";
+    case ESP_RST_PANIC: return "panic";
+    case ESP_RST_INT_WDT: return "interrupt watchdog";
+    case ESP_RST_TASK_WDT: return "task watchdog (loop hung)";
+    case ESP_RST_WDT: return "watchdog";
+    case ESP_RST_DEEPSLEEP: return "deep sleep";
+    case ESP_RST_BROWNOUT: return "brown-out";
+    case ESP_RST_SDIO: return "SDIO";
+    default: return "unknown";
+  }
+}
+
+bool LittleFsParamStore::begin() {
+  mounted_ = LittleFS.begin(/*formatOnFail=*/true);
+  return mounted_;
+}
 
 bool LittleFsParamStore::load(const char* name, float* value) {
-  File f = LittleFS.open(kParamsPath, "r");
+  if (!mounted_) return false;
+  File f = LittleFS.open(kParamsPath, FILE_READ);
   if (!f) return false;
   JsonDocument doc;
   const bool ok = !deserializeJson(doc, f) && doc[name].is<float>();
@@ -95,18 +196,59 @@ bool LittleFsParamStore::load(const char* name, float* value) {
 }
 
 bool LittleFsParamStore::save(const char* name, float value) {
+  if (!mounted_) return false;
   JsonDocument doc;
-  if (File f = LittleFS.open(kParamsPath, "r")) {
-    deserializeJson(doc, f);
+  if (File f = LittleFS.open(kParamsPath, FILE_READ)) {
+    const bool unreadable = static_cast<bool>(deserializeJson(doc, f));
     f.close();
+    if (unreadable) return false;  // never replace a file it cannot read with a one-key file
   }
   doc[name] = value;
-  File tmp = LittleFS.open("/params.tmp", "w");
+  File tmp = LittleFS.open("/params.tmp", FILE_WRITE);
   if (!tmp) return false;
   const bool ok = serializeJson(doc, tmp) > 0;
   tmp.close();
-  return ok && LittleFS.rename("/params.tmp", kParamsPath);  // a power cut never leaves half a file
+  return ok && LittleFS.rename("/params.tmp", kParamsPath);
 }
+
+// /signing.key: 64 hex digits of key, a space, 16 hex digits of timestamp.
+bool LittleFsParamStore::load_key(uint8_t key[32], uint64_t* timestamp) {
+  if (!mounted_) return false;
+  File f = LittleFS.open(kKeyPath, FILE_READ);
+  if (!f) return false;
+  uint8_t text[81] = {};
+  const size_t n = f.read(text, sizeof text);
+  f.close();
+  if (n != sizeof text || text[64] != ' ') return false;
+  for (size_t i = 0; i < 32; ++i) {
+    const int hi = nibble(static_cast<char>(text[2 * i])), lo = nibble(static_cast<char>(text[2 * i + 1]));
+    if (hi < 0 || lo < 0) return false;
+    key[i] = static_cast<uint8_t>(hi << 4 | lo);
+  }
+  uint64_t ts = 0;
+  for (size_t i = 65; i < 81; ++i) {
+    const int d = nibble(static_cast<char>(text[i]));
+    if (d < 0) return false;
+    ts = ts << 4 | static_cast<uint64_t>(d);
+  }
+  *timestamp = ts;
+  return true;
+}
+
+bool LittleFsParamStore::save_key(const uint8_t key[32], uint64_t timestamp) {
+  if (!mounted_) return false;
+  char text[81];
+  hex(key, 32, text);
+  text[64] = ' ';
+  for (int i = 0; i < 16; ++i) text[65 + i] = "0123456789abcdef"[(timestamp >> (60 - 4 * i)) & 15];
+  File tmp = LittleFS.open("/signing.tmp", FILE_WRITE);
+  if (!tmp) return false;
+  const bool ok = tmp.write(reinterpret_cast<const uint8_t*>(text), sizeof text) == sizeof text;
+  tmp.close();
+  return ok && LittleFS.rename("/signing.tmp", kKeyPath);
+}
+
+bool LittleFsParamStore::erase_key() { return mounted_ && (!LittleFS.exists(kKeyPath) || LittleFS.remove(kKeyPath)); }
 
 }  // namespace esp32
 }  // namespace asv

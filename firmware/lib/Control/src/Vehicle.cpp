@@ -282,13 +282,14 @@ void Vehicle::disarm(const char* why) {
   if (was && link_.signing()) store_->save_key(link_.signing_key(), link_.signing_timestamp());  // keep the timestamp rising
 }
 
+bool Vehicle::disarm_due(uint64_t now_us) const {
+  if (!armed_ || params_.get(kParamFsDisarmMs) <= 0.0f) return false;
+  const uint64_t hb = fs_.heartbeat_us();
+  return hb == 0 || now_us - hb > static_cast<uint64_t>(params_.get(kParamFsDisarmMs) * 1000.0f);
+}
+
 void Vehicle::drive(uint64_t now_us) {
-  if (armed_ && params_.get(kParamFsDisarmMs) > 0.0f) {
-    const uint64_t hb = fs_.heartbeat_us();
-    if (hb == 0 || now_us - hb > static_cast<uint64_t>(params_.get(kParamFsDisarmMs) * 1000.0f)) {
-      disarm("Disarmed: companion heartbeat lost (FS_DISARM_MS)");
-    }
-  }
+  if (disarm_due(now_us)) disarm("Disarmed: companion heartbeat lost (FS_DISARM_MS)");
   const uint16_t before = failsafe_;
   failsafe_ = failsafe_now(now_us);
   latched_ = static_cast<uint16_t>(failsafe_ >> kFsLatchShift);
@@ -308,7 +309,7 @@ void Vehicle::drive(uint64_t now_us) {
 
 void Vehicle::output_tick(uint64_t now_us) {
   // Between control ticks only a slew under way, a failsafe or a motor test changes the pulses.
-  if (thrusters_.settled() && test_motor_ == 0 && failsafe_now(now_us) == failsafe_ && !(armed_ && params_.get(kParamFsDisarmMs) > 0.0f)) {
+  if (thrusters_.settled() && test_motor_ == 0 && failsafe_now(now_us) == failsafe_ && !disarm_due(now_us)) {
     thrusters_.hold(now_us);
     return;
   }
@@ -343,10 +344,11 @@ void Vehicle::control_tick(uint64_t now_us) {
   const CompassReading& compass = compass_.reading();
   const float heading = compass_.heading_deg(now_us, static_cast<uint32_t>(params_.get(kParamCompassMs) * 1000.0f));
   const float depth_m = depth_.time_us && depth_.bottom ? depth_.depth_m : NAN;
+  const uint32_t overruns = scheduler_.total_overruns();
   mavlink_message_t msg;
   mavlink_msg_asv_sample_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, now_us, depth_.time_us, fix.time_us, seq_, fix.lat_e7, fix.lon_e7, depth_m,
                                      fix.speed_mps, fix.course_deg, fix.hdop, cmd_latency_us_, pwm_.left_us, pwm_.right_us, failsafe_,
-                                     static_cast<uint16_t>(scheduler_.total_overruns() > UINT16_MAX ? UINT16_MAX : scheduler_.total_overruns()), depth_.confidence,
+                                     static_cast<uint16_t>(overruns > UINT16_MAX ? UINT16_MAX : overruns), depth_.confidence,
                                      fresh ? 1 : 0, fix.fix_type, fix.satellites, depth_interval_us_, heading, compass.time_us, isnan(heading) ? 0 : compass.calibration);
   send(msg);
   if (fresh && depth_.bottom) {

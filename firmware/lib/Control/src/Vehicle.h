@@ -118,6 +118,7 @@ class Vehicle {
   // Checks an arming (or a resume) must pass; reasons go out as STATUSTEXTs. True: none failed.
   bool arming_checks(uint64_t now_us, uint8_t sysid, bool force);
   void disarm(const char* why);
+  bool disarm_due(uint64_t now_us) const;
   void send_boot_report();
   bool from_companion(const mavlink_message_t& msg) const;
   void handle_setup_signing(const mavlink_message_t& msg);
