@@ -32,8 +32,8 @@ def test_every_firmware_parameter_is_documented_with_its_default():
     import re
 
     src = (ROOT / "firmware" / "lib" / "Control" / "src" / "Vehicle.cpp").read_text()
-    params = re.findall(r'\{"([A-Z_]+)", (-?[\d.]+)f, (-?[\d.]+)f, (-?[\d.]+)f\}', src)
-    assert len(params) >= 16
+    params = re.findall(r'\{"([A-Z_]+)", (-?[\d.]+)f, (-?[\d.]+)f, (-?[\d.]+)f, (?:true|false)\}', src)
+    assert len(params) >= 24
     doc = (ROOT / "firmware" / "README.md").read_text()
     rows = {line.split("|")[1].strip(): line for line in doc.splitlines() if line.startswith("| `")}
     for name, _lo, _hi, default in params:
