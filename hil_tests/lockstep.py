@@ -53,7 +53,7 @@ import numpy as np
 
 from companion import dialect
 from companion.geo import LocalFrame
-from sitl import RelayPorts, Sitl, bow_heading_deg, gnss_sentences, ping_distance_simple
+from sitl import RelayPorts, Sitl, bow_heading_deg, gnss_sentences, is_ping_request, ping_distance
 from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
 from training.mapset import MapSet
 from training.mixer import MixerConfig, pwm_to_thrust
@@ -122,6 +122,7 @@ class LockstepWorld:
         self.goal_radius_m = goal_radius_m + goal_slack_m
         self.seed = seed
         self.rng = np.random.default_rng(seed)
+        self.pings = 0  # the simulated sounder's ping_number
         self.latency_rng = np.random.default_rng([seed, 4])  # start-up; each stream starts afresh with the mission
         self.compass_rng = np.random.default_rng([seed, 1])  # its own stream: a compass changes no other draw
         self.gnss_rng = np.random.default_rng([seed, 5])  # the same for the GNSS position error
@@ -282,13 +283,15 @@ class LockstepWorld:
                 if (left, right) != self.pwm:
                     self.pwm_log.append((t_us / 1e6, left, right))
                 self.pwm = (left, right)
-            elif kind == b"Q":
+            elif kind == b"Q" and is_ping_request(data[1:]):
                 f = self.faults
                 if f.sbes_on and self.armed_at is None:
-                    s.send_sbes(ping_distance_simple(max(self.depth_here(), 0.0)))  # start-up: the true depth, no draw
+                    self.pings += 1
+                    s.send_sbes(ping_distance(max(self.depth_here(), 0.0), self.pings))  # start-up: the true depth, no draw
                 elif f.sbes_on and self.rng.random() >= f.sbes_dropout:
                     z = self.depth_here() + self.rng.normal(0.0, f.sbes_noise_m)
-                    s.send_sbes(ping_distance_simple(max(z, 0.0)))
+                    self.pings += 1
+                    s.send_sbes(ping_distance(max(z, 0.0), self.pings))
             elif kind == b"A":
                 acked, sample_seq, command_seq = struct.unpack("<QII", data[1:17])
                 if acked >= t_us:

@@ -47,6 +47,19 @@ def compass_registers(heading_deg: float, calibration: int = 3) -> bytes:
     return struct.pack("<hhhB", raw, 0, 0, calib)
 
 
+def ping_distance(depth_m: float, ping_number: int, confidence: int = 95) -> bytes:
+    """A Ping `distance` (1212) reply: distance mm, confidence %, transmit duration, ping number, scan start/length, gain."""
+    payload = struct.pack("<IHHIIII", int(round(depth_m * 1000)), confidence, 50, ping_number & 0xFFFFFFFF, 0, 10000, 0)
+    frame = b"BR" + struct.pack("<HHBB", len(payload), 1212, 0, 0) + payload
+    return frame + struct.pack("<H", sum(frame) & 0xFFFF)
+
+
+def is_ping_request(data: bytes) -> bool:
+    """Whether bytes the firmware sent its echosounder are a general_request (id 6), the only
+    message a Ping answers with a reading (set_speed_of_sound, 1002, gets no reply)."""
+    return len(data) >= 6 and data[:2] == b"BR" and struct.unpack("<H", data[4:6])[0] == 6
+
+
 def ping_distance_simple(depth_m: float, confidence: int = 95) -> bytes:
     payload = struct.pack("<IB", int(round(depth_m * 1000)), confidence)
     frame = b"BR" + struct.pack("<HHBB", len(payload), 1211, 0, 0) + payload
@@ -145,6 +158,7 @@ class Sitl:
         self.pwm_log: list[tuple[int, int, int]] = []  # (time_us, left, right)
         self.sbes_requests = 0
         self.sbes_depth_m: float | None = 2.0  # answer ping requests with this depth (None: silent)
+        self.pings = 0  # the simulated sounder's ping_number
         self.gnss_sentences: list[bytes] = []  # sent every 200 ms of firmware time (None-free list)
         self._next_gnss_us = 0
 
@@ -167,10 +181,11 @@ class Sitl:
             t, left, right = struct.unpack("<QHH", data[1:13])
             self.pwm = (left, right)
             self.pwm_log.append((t, left, right))
-        elif kind == b"Q":
+        elif kind == b"Q" and is_ping_request(data[1:]):
             self.sbes_requests += 1
             if self.sbes_depth_m is not None:
-                self.send_sbes(ping_distance_simple(self.sbes_depth_m))
+                self.pings += 1
+                self.send_sbes(ping_distance(self.sbes_depth_m, self.pings))
         elif kind == b"A":
             return struct.unpack("<Q", data[1:9])[0]
         return None
@@ -246,6 +261,7 @@ class RealtimeWorld:
         self.speed_mps, self.course_deg = 0.0, 0.0
         self.fix = True
         self.depth_m: float | None = depth_m
+        self.pings = 0  # the simulated sounder's ping_number
         self.compass_deg: float | None = None  # None: no compass
         self.compass_calibration = 3
         self.pwm = (1500, 1500)
@@ -260,8 +276,9 @@ class RealtimeWorld:
             r, _, _ = select.select([s.sock], [], [], 0.01)
             if r:
                 data = s.sock.recv(4096)
-                if data[:1] == b"Q" and self.depth_m is not None:
-                    s.send_sbes(ping_distance_simple(self.depth_m))
+                if data[:1] == b"Q" and self.depth_m is not None and is_ping_request(data[1:]):
+                    self.pings += 1
+                    s.send_sbes(ping_distance(self.depth_m, self.pings))
                 elif data[:1] == b"P":
                     _, left, right = struct.unpack("<QHH", data[1:13])
                     self.pwm = (left, right)

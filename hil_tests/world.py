@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from companion.geo import LocalFrame
-from sitl import Sitl, bow_heading_deg, gnss_sentences, ping_distance_simple
+from sitl import Sitl, bow_heading_deg, gnss_sentences, is_ping_request, ping_distance
 from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
 from training.mapset import MapSet
 from training.mixer import MixerConfig, pwm_to_thrust
@@ -37,6 +37,7 @@ class HilWorld:
         self.state.x[0], self.state.y[0] = start_xy
         self.state.psi[0] = heading_rad
         self.rng = np.random.default_rng(seed)
+        self.pings = 0  # the simulated sounder's ping_number
         self.sbes_noise_m = sbes_noise_m
         self.gnss_fix = True
         self.compass_on = True
@@ -68,9 +69,10 @@ class HilWorld:
                 if data[:1] == b"P":
                     _, left, right = struct.unpack("<QHH", data[1:13])
                     self.pwm = (left, right)
-                elif data[:1] == b"Q" and self.sbes_on:
+                elif data[:1] == b"Q" and self.sbes_on and is_ping_request(data[1:]):
                     z = self.depth_here() + self.rng.normal(0.0, self.sbes_noise_m)
-                    s.send_sbes(ping_distance_simple(max(z, 0.0)))
+                    self.pings += 1
+                    s.send_sbes(ping_distance(max(z, 0.0), self.pings))
                 continue
             now = time.monotonic()
             if now < next_step:

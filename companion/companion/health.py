@@ -38,7 +38,7 @@ def open_link(url: str, signing_key: bytes | None = None) -> Link:
 
 def listen(link: Link, seconds: float, want_params: bool = False) -> dict:
     """Samples, heartbeats, parameters and status texts heard in `seconds`."""
-    out = {"samples": [], "heartbeats": 0, "params": {}, "texts": []}
+    out = {"samples": [], "heartbeats": 0, "params": {}, "texts": [], "named": {}}
     deadline = time.monotonic() + seconds
     last_hb = 0.0
     asked = False
@@ -63,6 +63,8 @@ def listen(link: Link, seconds: float, want_params: bool = False) -> dict:
                 out["params"][m.param_id] = m.param_value
             elif t == "STATUSTEXT":
                 out["texts"].append(m.text)
+            elif t == "NAMED_VALUE_INT" and m.get_srcSystem() == 1:
+                out["named"][m.name] = m.value
     return out
 
 
@@ -135,6 +137,9 @@ def status(url: str, seconds: float = 3.0) -> dict:
         else [name for bit, name in {1: "not armed", **FAILSAFE_NAMES}.items() if last.failsafe & bit]
         + [f"latched: {name}" for bit, name in FAILSAFE_NAMES.items() if last.failsafe & (bit << FAILSAFE_LATCH_SHIFT)],
         "loop_overruns": None if last is None else last.loop_overruns,
+        # Measured on the board and sent every 5 s (listen at least that long to see them).
+        "task_max_us": {k[2:]: v for k, v in sorted(heard["named"].items()) if k.startswith("t_")} or None,
+        "control_tick_latest_start_us": heard["named"].get("late_ctl"),
         "parameters": dict(sorted(heard["params"].items())),
         "recent_messages": heard["texts"][-5:],
     }

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <vector>
 
 #include "Compass.h"
 
@@ -62,4 +64,93 @@ TEST(Compass, HeadingTurnsNaNWhenTheReadingIsOlderThanTheTimeout) {
   EXPECT_FLOAT_EQ(c.heading_deg(1500000, 500000), 50.0f);
   EXPECT_TRUE(std::isnan(c.heading_deg(1500001, 500000)));
   EXPECT_TRUE(std::isnan(c.heading_deg(999999, 500000)));  // a clock that ran backwards is no evidence
+}
+
+// --- the BNO055 driver against an emulated register file --------------------------
+
+#include "Bno055.h"
+
+namespace {
+// The registers the driver touches, as the chip behaves: CONFIGMODE after a reset, NDOF once written.
+struct Bno055Chip : I2cRegisters {
+  bool on_bus = true;
+  uint8_t mode = 0x00;  // CONFIGMODE
+  uint8_t eul[6] = {0x5a, 0x05, 0, 0, 0, 0};  // 85.625 deg
+  uint8_t calib = 0xC3;
+  int reads = 0;
+  bool read(uint8_t reg, uint8_t* out, size_t n) override {
+    reads++;
+    if (!on_bus) return false;
+    if (reg == CompassParser::kRegChipId && n == 1) *out = CompassParser::kChipId;
+    else if (reg == CompassParser::kRegOprMode && n == 1) *out = mode;
+    else if (reg == CompassParser::kRegEulData && n == 6) memcpy(out, mode == 0 ? std::vector<uint8_t>(6, 0).data() : eul, 6);  // CONFIGMODE: no fusion, zeros
+    else if (reg == CompassParser::kRegCalibStat && n == 1) *out = calib;
+    else return false;
+    return true;
+  }
+  bool write(uint8_t reg, uint8_t value) override {
+    if (!on_bus) return false;
+    if (reg == CompassParser::kRegOprMode) mode = value;
+    return true;
+  }
+};
+}  // namespace
+
+TEST(Bno055, ProbesSetsFusionWaitsForTheSwitchAndReads) {
+  Bno055Chip chip;
+  Bno055 d;
+  uint8_t regs[7];
+  EXPECT_EQ(d.read(chip, 1000000, regs, sizeof regs), 0u);  // probe + mode write
+  EXPECT_EQ(chip.mode, CompassParser::kModeNdof);
+  EXPECT_STREQ(d.take_note(), "Compass: BNO055 found");
+  EXPECT_EQ(d.read(chip, 1010000, regs, sizeof regs), 0u);  // 10 ms: still switching
+  ASSERT_EQ(d.read(chip, 1025000, regs, sizeof regs), 7u);
+  EXPECT_EQ(regs[0], 0x5a);
+  EXPECT_EQ(regs[6], 0xC3);
+  EXPECT_EQ(d.take_note(), nullptr);
+}
+
+TEST(Bno055, ASensorThatResetIsNotReadAsNorthAndItsModeIsSetAgain) {
+  Bno055Chip chip;
+  Bno055 d;
+  uint8_t regs[7];
+  d.read(chip, 1000000, regs, sizeof regs);
+  ASSERT_EQ(d.read(chip, 1100000, regs, sizeof regs), 7u);
+  d.take_note();
+  chip.mode = 0;  // brown-out of the sensor: CONFIGMODE, EUL reads 0 (the boot-only driver took that as 0 deg)
+  EXPECT_EQ(d.read(chip, 1200000, regs, sizeof regs), 0u);
+  EXPECT_EQ(d.resets(), 1u);
+  EXPECT_STREQ(d.take_note(), "Compass: BNO055 reset; fusion mode set again");
+  EXPECT_EQ(chip.mode, CompassParser::kModeNdof);
+  EXPECT_EQ(d.read(chip, 1210000, regs, sizeof regs), 0u);  // the switch time again
+  EXPECT_EQ(d.read(chip, 1300000, regs, sizeof regs), 7u);
+  EXPECT_EQ(regs[0], 0x5a);
+}
+
+TEST(Bno055, TenFailedReadsMeanAbsentThenItIsProbedAgainEveryFiveSeconds) {
+  Bno055Chip chip;
+  chip.on_bus = false;  // not plugged in at boot
+  Bno055 d;
+  uint8_t regs[7];
+  EXPECT_EQ(d.read(chip, 1000000, regs, sizeof regs), 0u);
+  EXPECT_STREQ(d.take_note(), "Compass: no BNO055 at 0x28 (heading from GNSS)");
+  const int reads = chip.reads;
+  for (uint64_t t = 1100000; t < 5900000; t += 100000) d.read(chip, t, regs, sizeof regs);
+  EXPECT_EQ(chip.reads, reads);  // not hammering an empty bus at 10 Hz
+  chip.on_bus = true;  // plugged in
+  d.read(chip, 6000000, regs, sizeof regs);
+  EXPECT_TRUE(d.present());
+  EXPECT_STREQ(d.take_note(), "Compass: BNO055 found");
+  EXPECT_EQ(d.read(chip, 6100000, regs, sizeof regs), 7u);
+  chip.on_bus = false;  // cable pulled mid-run
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(d.read(chip, 6200000 + 100000 * k, regs, sizeof regs), 0u);
+  EXPECT_FALSE(d.present());
+  EXPECT_EQ(d.losses(), 1u);
+  EXPECT_STREQ(d.take_note(), "Compass: BNO055 lost (no answer on I2C)");
+  chip.on_bus = true;
+  d.read(chip, 7200000, regs, sizeof regs);
+  EXPECT_FALSE(d.present());  // the next probe is 5 s after the loss
+  d.read(chip, 12200000, regs, sizeof regs);
+  EXPECT_TRUE(d.present());
+  EXPECT_STREQ(d.take_note(), "Compass: BNO055 back");
 }

@@ -117,3 +117,36 @@ TEST(SbesSchedule, AReadingIsFreshOnceAndNeverWhenOlderThanOnePeriod) {
   r.time_us = 370000;
   EXPECT_TRUE(s.take_fresh(r, 400000));
 }
+
+TEST(Ping, ADistanceReplyRepeatingThePreviousPingNumberIsNoNewReading) {
+  // distance (1212): u32 mm, u16 confidence, u16 transmit duration, u32 ping number, u32 scan start, u32 scan length, u32 gain
+  auto distance = [](uint32_t mm, uint32_t ping_number) {
+    std::vector<uint8_t> p(24, 0);
+    for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(mm >> (8 * i));
+    p[4] = 90;
+    for (int i = 0; i < 4; ++i) p[8 + i] = static_cast<uint8_t>(ping_number >> (8 * i));
+    return ping_frame(1212, p);
+  };
+  PingParser p;
+  int fresh = 0;
+  for (int k = 0; k < 5; ++k) fresh += feed(p, distance(2470, 7), 100 + 10000 * k);  // five answers, one ping (the review's P10: 5 of 5 fresh)
+  EXPECT_EQ(fresh, 1);
+  EXPECT_EQ(p.repeats(), 4u);
+  EXPECT_EQ(feed(p, distance(2480, 8), 60000), 1);
+  EXPECT_FLOAT_EQ(p.reading().depth_m, 2.48f);
+}
+
+TEST(Ping, ConfidenceZeroIsAReadingWithoutABottomAndSpeedOfSoundIsFramed) {
+  PingParser p;
+  ASSERT_EQ(feed(p, ping_frame(1211, {0xa6, 0x09, 0, 0, 0})), 1);
+  EXPECT_FALSE(p.reading().bottom);
+  EXPECT_TRUE(std::isnan(p.reading().depth_m));
+  uint8_t out[16];
+  ASSERT_EQ(PingParser::build_set_speed_of_sound(1480000, out, sizeof out), 14u);
+  EXPECT_EQ(out[4] | (out[5] << 8), 1002);
+  EXPECT_EQ(out[8] | (out[9] << 8) | (out[10] << 16) | (static_cast<uint32_t>(out[11]) << 24), 1480000u);
+  uint16_t sum = 0;
+  for (int i = 0; i < 12; ++i) sum += out[i];
+  EXPECT_EQ(out[12] | (out[13] << 8), sum);
+  EXPECT_EQ(PingParser::build_set_speed_of_sound(1480000, out, 13), 0u);
+}

@@ -530,3 +530,15 @@ TEST(Scheduler, LatenessIsMeasuredFromTheSlotNotTheTaskDuration) {
   EXPECT_EQ(s.task(0).max_lateness_us, 30000u);
   EXPECT_EQ(s.task(0).overruns, 0u);  // the task itself took no time
 }
+
+TEST_F(Safety, TheBoardSendsItsTaskTimingsEveryFiveSeconds) {
+  run_ms(10000);
+  std::map<std::string, int> seen;
+  for (auto& m : received)
+    if (m.msgid == MAVLINK_MSG_ID_NAMED_VALUE_INT) {
+      char name[11] = {};
+      mavlink_msg_named_value_int_get_name(&m, name);
+      seen[name]++;
+    }
+  for (const char* n : {"t_io", "t_control", "t_sbes", "t_telem", "t_compass", "t_output", "t_store", "late_ctl"}) EXPECT_EQ(seen[n], 2) << n;
+}

@@ -17,8 +17,6 @@ namespace {
 constexpr const char* kParamsPath = "/params.json";
 constexpr const char* kKeyPath = "/signing.key";
 constexpr uint16_t kI2cTimeoutMs = 5;           // a stuck bus costs 5 ms, not the default 50
-constexpr uint16_t kCompassFailuresToProbe = 10;  // one second of failed reads at 10 Hz
-constexpr uint32_t kProbeEveryMs = 5000;
 
 OutputGuard* g_guard = nullptr;
 
@@ -78,17 +76,8 @@ void Esp32Hal::begin() {
   analogSetPinAttenuation(board::kBatterySensePin, ADC_11db);
   Wire.begin(board::kCompassSdaPin, board::kCompassSclPin, board::kCompassI2cHz);
   Wire.setTimeOut(kI2cTimeoutMs);
-  delay(700);  // the BNO055 boots in about 650 ms
-  compass_ = probe_compass();
+  delay(700);  // the BNO055 boots in about 650 ms (the driver probes it on the first compass tick)
   last_wake_ = xTaskGetTickCount();
-}
-
-bool Esp32Hal::probe_compass() {
-  uint8_t id = 0;
-  const bool ok = i2c_read(CompassParser::kRegChipId, &id, 1) && id == CompassParser::kChipId &&
-                  i2c_write(CompassParser::kRegOprMode, CompassParser::kModeNdof);  // 9-axis fusion, heading from the magnetometer
-  if (ok) delay(20);  // mode switch time from CONFIGMODE
-  return ok;
 }
 
 void Esp32Hal::start_guard(OutputGuard* guard) {
@@ -135,28 +124,10 @@ void Esp32Hal::write_pwm(uint16_t left_us, uint16_t right_us) {
 
 void Esp32Hal::set_pwm(uint16_t left_us, uint16_t right_us) { write_pwm(left_us, right_us); }
 
-size_t Esp32Hal::compass_read(uint8_t* regs, size_t cap) {
-  if (cap < CompassParser::kRegisterBytes) return 0;
-  if (!compass_) {
-    // Absent at boot (slow to start, or plugged in later): look again every few seconds.
-    const uint32_t now = millis();
-    if (static_cast<int32_t>(now - next_probe_ms_) < 0) return 0;
-    next_probe_ms_ = now + kProbeEveryMs;
-    compass_ = probe_compass();
-    compass_failures_ = 0;
-    if (!compass_) return 0;
-  }
-  uint8_t mode = 0;
-  // A BNO055 that reset (ESD, a brown-out) is back in CONFIGMODE with a heading of 0: set its mode again, no reading.
-  if (!i2c_read(CompassParser::kRegOprMode, &mode, 1) || (mode & 0x0f) != CompassParser::kModeNdof ||
-      !i2c_read(CompassParser::kRegEulData, regs, 6) || !i2c_read(CompassParser::kRegCalibStat, regs + 6, 1)) {
-    if (++compass_failures_ >= kCompassFailuresToProbe) compass_ = false;
-    else if (mode != 0 && (mode & 0x0f) != CompassParser::kModeNdof) i2c_write(CompassParser::kRegOprMode, CompassParser::kModeNdof);
-    return 0;
-  }
-  compass_failures_ = 0;
-  return CompassParser::kRegisterBytes;
-}
+size_t Esp32Hal::compass_read(uint8_t* regs, size_t cap) { return compass_.read(bus_, now_us(), regs, cap); }
+
+bool Esp32Hal::WireRegisters::read(uint8_t reg, uint8_t* out, size_t n) { return i2c_read(reg, out, n); }
+bool Esp32Hal::WireRegisters::write(uint8_t reg, uint8_t value) { return i2c_write(reg, value); }
 
 float Esp32Hal::battery_v() {
   const float pin_v = static_cast<float>(analogReadMilliVolts(board::kBatterySensePin)) * 0.001f;

@@ -9,6 +9,7 @@
 #include <Arduino.h>
 
 #include "Board.h"
+#include "Bno055.h"
 #include "Hal.h"
 #include "OutputGuard.h"
 #include "Params.h"
@@ -35,6 +36,7 @@ class Esp32Hal : public Hal {
   void set_pwm(uint16_t left_us, uint16_t right_us) override;
   size_t compass_read(uint8_t* regs, size_t cap) override;
   float battery_v() override;
+  const char* take_note() override { return compass_.take_note(); }
   // Bytes a full TX buffer made us drop (a write never blocks the loop).
   uint32_t tx_dropped() const { return tx_dropped_; }
 
@@ -46,13 +48,15 @@ class Esp32Hal : public Hal {
  private:
   static size_t read(HardwareSerial* port, uint8_t* buf, size_t cap);
   void write(HardwareSerial* port, const uint8_t* buf, size_t len);
-  bool probe_compass();
   HardwareSerial* companion_ = &Serial;
   HardwareSerial* sbes_ = &Serial1;
   HardwareSerial* gnss_ = &Serial2;
-  bool compass_ = false;  // a BNO055 answered (probed at boot, again after repeated failures)
-  uint16_t compass_failures_ = 0;
-  uint32_t next_probe_ms_ = 0;
+  // The BNO055 on Wire (Bno055.h: probe, mode check, recovery, in the core).
+  struct WireRegisters : I2cRegisters {
+    bool read(uint8_t reg, uint8_t* out, size_t n) override;
+    bool write(uint8_t reg, uint8_t value) override;
+  } bus_;
+  Bno055 compass_;
   uint32_t tx_dropped_ = 0;
   TickType_t last_wake_ = 0;
 };

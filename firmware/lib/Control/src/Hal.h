@@ -27,6 +27,9 @@ class Hal {
   }
   // The battery's voltage (NaN: no sense divider fitted).
   virtual float battery_v() { return NAN; }
+  // A change on the board worth telling the companion (a sensor found, lost
+  // or reset), once, as a STATUSTEXT; nullptr: none.
+  virtual const char* take_note() { return nullptr; }
 };
 
 }  // namespace asv

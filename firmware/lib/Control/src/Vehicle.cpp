@@ -249,6 +249,7 @@ void Vehicle::compass_tick(uint64_t now_us) {
   uint8_t regs[CompassParser::kRegisterBytes];
   const size_t n = hal_.compass_read(regs, sizeof regs);
   if (n > 0) compass_.on_registers(regs, n, now_us, params_.get(kParamCompassOffset));
+  if (const char* note = hal_.take_note()) send_statustext(MAV_SEVERITY_INFO, note);
 }
 
 void Vehicle::sbes_tick(uint64_t now_us) {
@@ -260,7 +261,7 @@ void Vehicle::sbes_tick(uint64_t now_us) {
     hal_.sbes_write(req, n);
     sound_speed_sent_ = true;
   }
-  const size_t n = PingParser::build_request(PingParser::kDistanceSimple, req, sizeof req);
+  const size_t n = PingParser::build_request(PingParser::kDistance, req, sizeof req);
   hal_.sbes_write(req, n);
 }
 
@@ -387,6 +388,15 @@ void Vehicle::telemetry_tick(uint64_t now_us) {
   mavlink_msg_gps_raw_int_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, now_us, fix.fix_type, fix.lat_e7, fix.lon_e7, 0, to_u16(fix.hdop * 100.0f),
                                       UINT16_MAX, to_u16(fix.speed_mps * 100.0f), cog_cdeg, fix.satellites, 0, 0, 0, 0, 0, 0);
   send(msg);
+  if ((tasks_[3].runs % 25) != 0) return;  // every 5 s: the tasks' longest runs and the control tick's latest start, measured on the board
+  static const char* const kTimingNames[kTaskCount] = {"t_io", "t_control", "t_sbes", "t_telem", "t_compass", "t_output", "t_store"};
+  for (size_t i = 0; i <= kTaskCount; ++i) {
+    const bool late = i == kTaskCount;
+    const uint32_t us = late ? tasks_[1].max_lateness_us : tasks_[i].max_duration_us;
+    mavlink_msg_named_value_int_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, boot_ms, late ? "late_ctl" : kTimingNames[i],
+                                            static_cast<int32_t>(us > INT32_MAX ? INT32_MAX : us));
+    send(msg);
+  }
 }
 
 void Vehicle::handle(const mavlink_message_t& msg, uint64_t now_us) {

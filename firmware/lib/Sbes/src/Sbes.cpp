@@ -69,6 +69,16 @@ bool PingParser::finish(uint64_t now_us) {
     reading_.depth_m = static_cast<float>(le32(payload_)) * 0.001f;
     reading_.confidence = payload_[4] > 100 ? 100 : payload_[4];
   } else if (message_id_ == kDistance && payload_len_ >= 6) {
+    if (payload_len_ >= 12) {
+      // A reply to a request that came before the sounder pinged again repeats its last ping.
+      const uint32_t ping_number = le32(payload_ + 8);
+      if (have_ping_number_ && ping_number == last_ping_number_) {
+        repeats_++;
+        return false;
+      }
+      last_ping_number_ = ping_number;
+      have_ping_number_ = true;
+    }
     reading_.depth_m = static_cast<float>(le32(payload_)) * 0.001f;
     const uint16_t conf = le16(payload_ + 4);
     reading_.confidence = conf > 100 ? 100 : static_cast<uint8_t>(conf);

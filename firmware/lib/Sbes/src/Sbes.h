@@ -8,7 +8,9 @@
 // any talker, checksum checked.
 //
 // The firmware asks a Ping sounder for one reading per ping interval
-// (general_request for 1211), so readings arrive on the firmware's schedule.
+// (general_request for 1212, distance), so readings arrive on the firmware's
+// schedule; a reply that repeats the previous ping_number (the sounder had not
+// pinged again yet) is no new reading.
 #pragma once
 #include <stddef.h>
 #include <stdint.h>
@@ -43,6 +45,8 @@ class PingParser {
   const DepthReading& reading() const { return reading_; }
   uint32_t checksum_errors() const { return checksum_errors_; }
   uint32_t oversize() const { return oversize_; }
+  // distance (1212) replies that repeated the previous ping's number: not new readings.
+  uint32_t repeats() const { return repeats_; }
 
   // A general_request asking for `message_id`; returns its length (12) or 0 if cap is too small.
   static size_t build_request(uint16_t message_id, uint8_t* out, size_t cap);
@@ -65,6 +69,9 @@ class PingParser {
   DepthReading reading_;
   uint32_t checksum_errors_ = 0;
   uint32_t oversize_ = 0;
+  uint32_t repeats_ = 0;
+  uint32_t last_ping_number_ = 0;
+  bool have_ping_number_ = false;
 };
 
 class NmeaDepthParser {
