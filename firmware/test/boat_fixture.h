@@ -97,6 +97,15 @@ struct MemoryStore : ParamStore {
   bool has_key = false;
 };
 
+// "$" + body + "*hh\r\n" with its checksum.
+inline std::string nmea_line(const std::string& body) {
+  uint8_t sum = 0;
+  for (char c : body) sum ^= static_cast<uint8_t>(c);
+  char tail[8];
+  snprintf(tail, sizeof tail, "*%02X\r\n", sum);
+  return "$" + body + tail;
+}
+
 class Boat : public ::testing::Test {
  protected:
   QueueHal hal;
@@ -151,13 +160,7 @@ class Boat : public ::testing::Test {
     const char* s = "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n";
     hal.gnss.insert(hal.gnss.end(), s, s + strlen(s));
   }
-  static std::string nmea(const std::string& body) {
-    uint8_t sum = 0;
-    for (char c : body) sum ^= static_cast<uint8_t>(c);
-    char tail[8];
-    snprintf(tail, sizeof tail, "*%02X\r\n", sum);
-    return "$" + body + tail;
-  }
+  static std::string nmea(const std::string& body) { return nmea_line(body); }
   void gnss_sentence(const std::string& body) {
     const std::string s = nmea(body);
     hal.gnss.insert(hal.gnss.end(), s.begin(), s.end());

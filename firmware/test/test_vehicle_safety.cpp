@@ -542,3 +542,106 @@ TEST_F(Safety, TheBoardSendsItsTaskTimingsEveryFiveSeconds) {
     }
   for (const char* n : {"t_io", "t_control", "t_sbes", "t_telem", "t_compass", "t_output", "t_store", "late_ctl"}) EXPECT_EQ(seen[n], 2) << n;
 }
+
+// A u-blox at its factory settings (9600 baud, 1 Hz) on a board that can change its UART's baud rate.
+namespace {
+struct UbloxHal : QueueHal {
+  uint32_t uart_baud = 115200;  // the ESP32's side
+  uint32_t rx_baud = 9600;      // the receiver's
+  uint32_t rate_ms = 1000;
+  uint64_t next_epoch = 0;
+  std::vector<uint8_t> to_gnss;
+  std::vector<uint32_t> bauds_tried;
+  bool gnss_can_set_baud() const override { return true; }
+  bool gnss_set_baud(uint32_t b) override {
+    uart_baud = b;
+    bauds_tried.push_back(b);
+    return true;
+  }
+  void gnss_write(const uint8_t* b, size_t n) override {
+    if (uart_baud != rx_baud) return;  // garbled at the wrong rate
+    to_gnss.assign(b, b + n);
+    if (n >= 8 && b[0] == 0xB5 && b[1] == 0x62 && b[2] == 0x06) {
+      uint8_t ca = 0, cb = 0;
+      for (size_t i = 2; i < n - 2; ++i) {
+        ca = static_cast<uint8_t>(ca + b[i]);
+        cb = static_cast<uint8_t>(cb + ca);
+      }
+      if (ca != b[n - 2] || cb != b[n - 1]) return;  // a u-blox drops a bad checksum
+      if (b[3] == 0x00) rx_baud = b[14] | (b[15] << 8) | (b[16] << 16) | (static_cast<uint32_t>(b[17]) << 24);  // CFG-PRT
+      if (b[3] == 0x08) rate_ms = b[6] | (b[7] << 8);                                                         // CFG-RATE
+    }
+  }
+  void tick() {  // call every ms
+    if (t < next_epoch) return;
+    next_epoch = t + rate_ms * 1000ull;
+    const std::string s = nmea_line("GPGGA,123519,4807.038,N,01131.000,E,1,09,0.8,545.4,M,46.9,M,,") + nmea_line("GPRMC,123519,A,4807.038,N,01131.000,E,0.0,0.0,230394,,");
+    for (char c : s) gnss.push_back(uart_baud == rx_baud ? static_cast<uint8_t>(c) : static_cast<uint8_t>(0x80 | (c * 7)));
+  }
+};
+}  // namespace
+
+TEST_F(Safety, AFactoryUbloxIsFoundAtItsBaudRateAndSetTo115200AndFiveHertz) {
+  UbloxHal h;
+  MemoryStore st;
+  Vehicle v(h, st);
+  v.init();
+  Link c{255, 191};
+  for (int ms = 0; ms < 20000; ++ms) {
+    h.t += 1000;
+    h.tick();
+    v.poll();
+  }
+  ASSERT_GE(h.bauds_tried.size(), 2u);
+  EXPECT_EQ(h.bauds_tried[0], 9600u);  // 115200 first (nothing parsed), then 9600
+  EXPECT_EQ(h.uart_baud, 115200u);
+  EXPECT_EQ(h.rx_baud, 115200u);  // the receiver took CFG-PRT
+  EXPECT_EQ(h.rate_ms, 200u);     // and CFG-RATE
+  std::vector<std::string> t;
+  mavlink_message_t m;
+  for (uint8_t b : h.from_fw)
+    if (c.feed(b, &m) && m.msgid == MAVLINK_MSG_ID_STATUSTEXT) {
+      char s[51] = {};
+      mavlink_msg_statustext_get_text(&m, s);
+      t.push_back(s);
+    }
+  EXPECT_NE(std::find(t.begin(), t.end(), "GNSS: NMEA found; set to 115200 baud (UBX)"), t.end());
+  EXPECT_NE(std::find(t.begin(), t.end(), "GNSS: fixes slower than 5 Hz; asked for 5 Hz (UBX)"), t.end());
+  // Now good enough to arm on: heartbeat and sounder alive, 5 Hz fixes.
+  for (int ms = 0; ms < 2000; ++ms) {
+    if (ms % 100 == 0) {
+      mavlink_msg_heartbeat_pack_status(255, 191, c.tx_status(), &m, MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE);
+      uint8_t buf[MAVLINK_MAX_PACKET_LEN];
+      const size_t n = Link::to_bytes(m, buf);
+      h.to_fw.insert(h.to_fw.end(), buf, buf + n);
+      std::vector<uint8_t> f = {'B', 'R', 5, 0, 0xbb, 0x04, 0, 0, 0xd0, 0x07, 0, 0, 90};
+      uint16_t sum = 0;
+      for (uint8_t b : f) sum += b;
+      f.push_back(static_cast<uint8_t>(sum));
+      f.push_back(static_cast<uint8_t>(sum >> 8));
+      h.sbes.insert(h.sbes.end(), f.begin(), f.end());
+    }
+    h.t += 1000;
+    h.tick();
+    v.poll();
+  }
+  mavlink_msg_command_long_pack_status(255, 191, c.tx_status(), &m, 1, 1, MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0);
+  uint8_t buf[MAVLINK_MAX_PACKET_LEN];
+  const size_t n = Link::to_bytes(m, buf);
+  h.to_fw.insert(h.to_fw.end(), buf, buf + n);
+  for (int ms = 0; ms < 10; ++ms) {
+    h.t += 1000;
+    v.poll();
+  }
+  EXPECT_TRUE(v.armed());
+}
+
+TEST(GnssSetup, UbxFramesCarryTheirChecksums) {
+  uint8_t f[32];
+  ASSERT_EQ(GnssSetup::build_cfg_rate(200, f, sizeof f), 14u);
+  const uint8_t rate[14] = {0xB5, 0x62, 0x06, 0x08, 0x06, 0x00, 0xC8, 0x00, 0x01, 0x00, 0x01, 0x00, 0xDE, 0x6A};  // u-center's CFG-RATE 200 ms
+  EXPECT_EQ(memcmp(f, rate, sizeof rate), 0);
+  ASSERT_EQ(GnssSetup::build_cfg_prt(115200, f, sizeof f), 28u);
+  EXPECT_EQ(f[14] | (f[15] << 8) | (f[16] << 16), 115200);
+  EXPECT_EQ(GnssSetup::build_cfg_prt(115200, f, 27), 0u);
+}

@@ -115,6 +115,12 @@ void Esp32Hal::write(HardwareSerial* port, const uint8_t* buf, size_t len) {
   port->write(buf, len);
 }
 
+bool Esp32Hal::gnss_set_baud(uint32_t baud) {
+  gnss_->flush();  // a UBX message still in the FIFO goes out at the old rate first (disarmed only: it may wait ~30 ms)
+  gnss_->updateBaudRate(baud);
+  return true;
+}
+
 void Esp32Hal::write_pwm(uint16_t left_us, uint16_t right_us) {
   const uint32_t period_us = 1000000 / board::kPwmFrequencyHz;
   const uint32_t full = (1u << board::kPwmResolutionBits) - 1;

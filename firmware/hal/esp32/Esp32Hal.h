@@ -31,6 +31,9 @@ class Esp32Hal : public Hal {
   size_t companion_read(uint8_t* buf, size_t cap) override { return read(companion_, buf, cap); }
   void companion_write(const uint8_t* buf, size_t len) override { write(companion_, buf, len); }
   size_t gnss_read(uint8_t* buf, size_t cap) override { return read(gnss_, buf, cap); }
+  void gnss_write(const uint8_t* buf, size_t len) override { write(gnss_, buf, len); }
+  bool gnss_set_baud(uint32_t baud) override;
+  bool gnss_can_set_baud() const override { return true; }
   size_t sbes_read(uint8_t* buf, size_t cap) override { return read(sbes_, buf, cap); }
   void sbes_write(const uint8_t* buf, size_t len) override { write(sbes_, buf, len); }
   void set_pwm(uint16_t left_us, uint16_t right_us) override;

@@ -15,6 +15,18 @@ class Hal {
   virtual size_t companion_read(uint8_t* buf, size_t cap) = 0;
   virtual void companion_write(const uint8_t* buf, size_t len) = 0;
   virtual size_t gnss_read(uint8_t* buf, size_t cap) = 0;
+  // To the GNSS receiver (its configuration); and its UART's baud rate (false:
+  // this board cannot change it, so no baud rates are tried).
+  virtual void gnss_write(const uint8_t* buf, size_t len) {
+    (void)buf;
+    (void)len;
+  }
+  virtual bool gnss_set_baud(uint32_t baud) {
+    (void)baud;
+    return false;
+  }
+  // Whether gnss_set_baud works here (asked before trying baud rates).
+  virtual bool gnss_can_set_baud() const { return false; }
   virtual size_t sbes_read(uint8_t* buf, size_t cap) = 0;
   virtual void sbes_write(const uint8_t* buf, size_t len) = 0;
   virtual void set_pwm(uint16_t left_us, uint16_t right_us) = 0;

@@ -237,6 +237,13 @@ void Vehicle::track_gnss_health(uint64_t now_us) {
   gnss_window_sentences_ = gnss_.sentence().sentences();
   gnss_window_us_ = now_us;
   const uint8_t state = sentences > 0 ? 1 : (bytes > 0 ? 2 : 3);
+  const GnssSetup::Action act = gnss_setup_.on_window(state == 1, fix_interval_us_, armed_, hal_.gnss_can_set_baud());
+  uint8_t frame[32];
+  if (act.send_port_config) hal_.gnss_write(frame, GnssSetup::build_cfg_prt(GnssSetup::kTargetBaud, frame, sizeof frame));
+  if (act.set_baud) hal_.gnss_set_baud(act.set_baud);
+  if (act.send_rate) hal_.gnss_write(frame, GnssSetup::build_cfg_rate(200, frame, sizeof frame));
+  if (act.set_baud) fix_interval_us_ = 0;  // measured afresh at the new rate
+  if (act.note) send_statustext(MAV_SEVERITY_INFO, act.note);
   if (state != gnss_state_) {
     if (state == 2) send_statustext(MAV_SEVERITY_WARNING, "GNSS: bytes but no NMEA (baud rate? 115200 needed)");
     if (state == 3) send_statustext(MAV_SEVERITY_WARNING, "GNSS: no bytes from the receiver (wiring?)");

@@ -19,6 +19,7 @@
 #include "Compass.h"
 #include "Failsafe.h"
 #include "Gnss.h"
+#include "GnssSetup.h"
 #include "Hal.h"
 #include "Link.h"
 #include "OutputGuard.h"
@@ -140,6 +141,7 @@ class Vehicle {
   Thrusters thrusters_;
   Failsafe fs_;
   GnssParser gnss_;
+  GnssSetup gnss_setup_;
   PingParser ping_;
   NmeaDepthParser nmea_depth_;
   CompassParser compass_;
