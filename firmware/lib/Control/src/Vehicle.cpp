@@ -400,8 +400,9 @@ void Vehicle::telemetry_tick(uint64_t now_us) {
   for (size_t i = 0; i <= kTaskCount; ++i) {
     const bool late = i == kTaskCount;
     const uint32_t us = late ? tasks_[1].max_lateness_us : tasks_[i].max_duration_us;
-    mavlink_msg_named_value_int_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, boot_ms, late ? "late_ctl" : kTimingNames[i],
-                                            static_cast<int32_t>(us > INT32_MAX ? INT32_MAX : us));
+    char name[10] = {};  // MAVLink copies all 10 bytes: never hand it a shorter literal
+    memcpy(name, late ? "late_ctl" : kTimingNames[i], strnlen(late ? "late_ctl" : kTimingNames[i], sizeof name));
+    mavlink_msg_named_value_int_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, boot_ms, name, static_cast<int32_t>(us > INT32_MAX ? INT32_MAX : us));
     send(msg);
   }
 }
