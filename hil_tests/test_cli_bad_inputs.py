@@ -108,6 +108,8 @@ TABLE = [
     ("companion status --seconds", C, ["status", "--seconds", "{}"], "--seconds", POSITIVE, None),
     ("companion calibrate --seconds", C, ["calibrate", "sbes", "--seconds", "{}"], "--seconds", POSITIVE, None),
     ("companion bench-test --power", C, ["bench-test", "--power", "{}"], "--power", POSITIVE, None),
+    ("companion signing --key", C, ["signing", "--key", "{}"], "--key", FILE_KINDS, "json"),
+    ("companion signing --old-key", C, ["signing", "--off", "--old-key", "{}"], "--old-key", FILE_KINDS, "json"),
     ("companion bench --samples", C, ["bench", "--samples", "{}", "--policy", "{policy}"], "--samples", ("zero", "negative", "string"), None),
     ("companion bench --policy", C, ["bench", "--policy", "{}"], "--policy", FILE_KINDS, "json"),
     ("companion lake merge", C, ["lake", "merge", "{}", "--out", OUT], "", FILE_KINDS, "json"),

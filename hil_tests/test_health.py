@@ -108,3 +108,31 @@ def test_calibrate_thrusters_refuses_without_confirmation(tmp_path):
     with Sitl(tmp_path, lockstep=False) as fw:
         r = subprocess.run([sys.executable, "-m", "companion", "calibrate", "thrusters", "--link", f"serial://{fw.link_path}:921600"], input="n\n", capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "not confirmed" in r.stderr
+
+
+def test_signing_is_switched_on_stored_across_a_reboot_and_off_again(tmp_path):
+    from companion.vectors import SIGNING_KEY
+
+    key_file = tmp_path / "boat.key"
+    key_file.write_text(SIGNING_KEY.hex() + "\n")
+    link = None
+    with Sitl(tmp_path, lockstep=False) as fw:
+        link = f"serial://{fw.link_path}:921600"
+        r = companion("signing", "--link", link, "--key", str(key_file))
+    assert r.returncode == 0, r.stdout + r.stderr
+    res = json.loads(r.stdout)
+    assert res["signing"] == "on" and res["stored"] and res["firmware_says"] == "Signing on (key stored)"
+    assert res["unsigned_request_answered"] is False
+    # The SITL keeps the key beside its parameters as the board keeps /signing.key: a reboot is still signed.
+    with Sitl(tmp_path, lockstep=False) as fw:
+        link = f"serial://{fw.link_path}:921600"
+        unsigned = companion("status", "--link", link, "--seconds", "1.5")
+        off_without_key = companion("signing", "--link", link, "--off")
+        off = companion("signing", "--link", link, "--off", "--old-key", str(key_file))
+        after = companion("status", "--link", link, "--seconds", "1.5")
+    # An unsigned companion still hears the board (nothing stops it reading), but the board ignores its requests.
+    assert unsigned.returncode == 0 and json.loads(unsigned.stdout)["parameters"] == {}
+    assert off_without_key.returncode == 1 and "--old-key" in off_without_key.stderr
+    assert off.returncode == 0, off.stdout + off.stderr
+    assert json.loads(off.stdout)["signing"] == "off"
+    assert after.returncode == 0 and json.loads(after.stdout)["parameters"]["LOOP_HZ"] == 5.0  # answered again, unsigned

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .cliargs import existing_file, int_at_least, number, onnx_policy, run_dir, run_log, writable_output
+from .cliargs import existing_file, int_at_least, number, onnx_policy, run_dir, run_log, signing_key_file, writable_output
 
 
 def _mission_or_report(path: str):
@@ -155,6 +155,20 @@ def cmd_status(a) -> int:
     return 0
 
 
+def cmd_signing(a) -> int:
+    import json
+
+    from .health import InspectError, setup_signing
+
+    try:
+        res = setup_signing(a.link, None if a.off else a.key, a.old_key)
+    except InspectError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    print(json.dumps(res, indent=2))
+    return 0 if res.get("unsigned_request_answered") is not True else 1
+
+
 def cmd_calibrate(a) -> int:
     import json
 
@@ -224,6 +238,13 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--seconds", type=number(0, 30, lo_open=True), default=2.0)
     bt.add_argument("--yes", action="store_true", help="confirm the props are out of the water (otherwise you are asked)")
     bt.set_defaults(func=cmd_bench_test)
+    sg = sub.add_parser("signing", help="switch MAVLink signing on the firmware on (a key file, stored on the board) or off, and confirm it")
+    sg.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
+    g = sg.add_mutually_exclusive_group(required=True)
+    g.add_argument("--key", type=signing_key_file, help="a file of 64 hex characters (the mission's signing_key file)")
+    g.add_argument("--off", action="store_true", help="switch signing off")
+    sg.add_argument("--old-key", type=signing_key_file, help="the key the board has now, if signing is on already")
+    sg.set_defaults(func=cmd_signing)
     b = sub.add_parser("bench", help="per-sample compute (belief + observation + ONNX) and peak memory")
     b.add_argument("--policy", type=onnx_policy, default="models/default.onnx")
     b.add_argument("--samples", type=int_at_least(100), default=3000, help="samples to time (the first 50 warm up; at least 100)")

@@ -57,6 +57,20 @@ def existing_file(text: str) -> str:
     return text
 
 
+def signing_key_file(text: str) -> bytes:
+    """A MAVLink signing key file (64 hex characters, as a mission's signing_key): the key's bytes."""
+    import re
+
+    existing_file(text)
+    try:
+        hexkey = Path(text).read_text().strip()
+    except (OSError, UnicodeDecodeError) as e:
+        raise argparse.ArgumentTypeError(f"{text}: cannot read it ({e})") from e
+    if not re.fullmatch(r"[0-9a-fA-F]{64}", hexkey):
+        raise argparse.ArgumentTypeError(f"{text} must hold 64 hex characters (a 32-byte key)")
+    return bytes.fromhex(hexkey)
+
+
 def existing_dir(text: str) -> str:
     p = Path(text)
     if not p.is_dir():

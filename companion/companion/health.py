@@ -272,3 +272,38 @@ def calibrate_thrusters(url: str, pwm_min: float = 1100.0, pwm_max: float = 1900
         return {"neutral_us": neutral, "deadband_us": deadband, "parameters_written": written}
     finally:
         link.close()
+
+
+def setup_signing(url: str, key: bytes | None, old_key: bytes | None = None) -> dict:
+    """Send the firmware its MAVLink signing key (SETUP_SIGNING; an all-zero key, `key` None,
+    switches signing off) and confirm it: the board answers signed with the new key, says
+    whether it stored the key, and refuses an unsigned request. `old_key`: the key the board
+    has now, if it has one (it ignores unsigned messages then)."""
+    from .link import signing_timestamp
+
+    link = open_link(url, signing_key=old_key)
+    try:
+        if not listen(link, 2.0)["heartbeats"]:
+            raise InspectError(f"the firmware does not answer on {url}" + ("" if old_key else " (if signing is on already, pass --old-key)"))
+        m = link.mod
+        link.send(m.MAVLink_setup_signing_message(1, 1, list(key or bytes(32)), signing_timestamp()))
+        link.set_signing_key(key)  # its answer comes signed with the new key (or unsigned, when off)
+        heard = listen(link, 1.5)
+    finally:
+        link.close()
+    texts = heard["texts"]
+    refused = [t for t in texts if t.startswith("Signing setup refused")]
+    if refused:
+        raise InspectError(refused[0])
+    said = [t for t in texts if t.startswith("Signing o")]
+    if not heard["heartbeats"] or not said:
+        raise InspectError("no answer to SETUP_SIGNING with the new key: is the board armed, or does it have another key (--old-key)?")
+    out = {"signing": "on" if key else "off", "firmware_says": said[-1], "stored": "not stored" not in said[-1]}
+    if key:
+        plain = open_link(url)  # unsigned: the board must not answer it any more
+        try:
+            plain.param_request("LOOP_HZ")
+            out["unsigned_request_answered"] = "LOOP_HZ" in listen(plain, 1.0)["params"]
+        finally:
+            plain.close()
+    return out

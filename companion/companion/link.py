@@ -20,6 +20,11 @@ from .mission import LinkSpec
 COMPANION_SYSID, COMPANION_COMPID = 255, 191  # MAV_COMP_ID_ONBOARD_COMPUTER
 
 
+def signing_timestamp() -> int:
+    """MAVLink's signing timestamp now: 10 us units since 2015-01-01."""
+    return int((time.time() - 1420070400) * 1e5)
+
+
 class LinkLost(ConnectionError):
     pass
 
@@ -180,15 +185,24 @@ class Link:
         self.mav = self.mod.MAVLink(None, srcSystem=COMPANION_SYSID, srcComponent=COMPANION_COMPID)
         self.mav.robust_parsing = True
         if signing_key is not None:
-            self.mav.signing.secret_key = signing_key
-            self.mav.signing.link_id = 0
-            self.mav.signing.timestamp = int((time.time() - 1420070400) * 1e5)  # 10 us units since 2015
-            self.mav.signing.sign_outgoing = True
-            self.mav.signing.allow_unsigned_callback = lambda _mav, _msgid: False
+            self.set_signing_key(signing_key)
         self.tlog = tlog
         self.forward = forward
         self.transport = open_transport(spec)
         self.bad_frames = 0
+
+    def set_signing_key(self, key: bytes | None) -> None:
+        """Sign what goes out and accept only signed messages with `key` (None: signing off)."""
+        if key is None:
+            self.mav.signing.secret_key = None
+            self.mav.signing.sign_outgoing = False
+            self.mav.signing.allow_unsigned_callback = None
+            return
+        self.mav.signing.secret_key = key
+        self.mav.signing.link_id = 0
+        self.mav.signing.timestamp = signing_timestamp()
+        self.mav.signing.sign_outgoing = True
+        self.mav.signing.allow_unsigned_callback = lambda _mav, _msgid: False
 
     def reopen(self) -> None:
         try:

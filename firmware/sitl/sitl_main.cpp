@@ -87,6 +87,33 @@ class FileStore : public asv::ParamStore {
     }
     return rename(tmp.c_str(), path_.c_str()) == 0;  // atomic: a crash never leaves half a file
   }
+  // The signing key beside the parameters (<params>.key: 64 hex digits, a space, the timestamp), as the board keeps /signing.key.
+  bool load_key(uint8_t key[32], uint64_t* timestamp) override {
+    if (path_.empty()) return false;
+    std::ifstream f(path_ + ".key");
+    std::string hex;
+    unsigned long long ts = 0;
+    if (!(f >> hex >> ts) || hex.size() != 64) return false;
+    for (size_t i = 0; i < 32; ++i) key[i] = static_cast<uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
+    *timestamp = ts;
+    return true;
+  }
+  bool save_key(const uint8_t key[32], uint64_t timestamp) override {
+    if (path_.empty()) return false;
+    const std::string tmp = path_ + ".key.tmp";
+    {
+      std::ofstream f(tmp);
+      char h[3];
+      for (size_t i = 0; i < 32; ++i) {
+        snprintf(h, sizeof h, "%02x", key[i]);
+        f << h;
+      }
+      f << ' ' << static_cast<unsigned long long>(timestamp) << '\n';
+      if (!f) return false;
+    }
+    return rename(tmp.c_str(), (path_ + ".key").c_str()) == 0;
+  }
+  bool erase_key() override { return path_.empty() || remove((path_ + ".key").c_str()) == 0 || errno == ENOENT; }
 
  private:
   std::string path_;
