@@ -55,7 +55,8 @@ escape: {stuck_s: 30, move_m: 2, escape_s: 20, angle_deg: 45}
 # Each run writes a directory here: tlog, samples.csv, summary.json, report.png.
 log_dir: ../runs/missions
 
-# Optional: MAVLink2 signing (a file holding a 64-hex-character key; set the same key on the firmware).
+# Optional: MAVLink2 signing (a file holding a 64-hex-character key). Give the firmware the same key once:
+#   companion signing --link serial:///dev/ttyUSB0:921600 --key boat.key   (it keeps it across reboots)
 # signing_key: boat.key
 
 # Optional: forward the boat's messages to a ground station (QGroundControl, MAVProxy).

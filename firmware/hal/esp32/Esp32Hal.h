@@ -40,8 +40,8 @@ class Esp32Hal : public Hal {
   size_t compass_read(uint8_t* regs, size_t cap) override;
   float battery_v() override;
   const char* take_note() override { return compass_.take_note(); }
-  // Bytes a full TX buffer made us drop (a write never blocks the loop).
-  uint32_t tx_dropped() const { return tx_dropped_; }
+  // Bytes a full TX buffer made us drop (a write never blocks the loop), in SYS_STATUS errors_count2.
+  uint32_t link_tx_dropped() const override { return tx_dropped_; }
 
   // Why the chip last reset, in words (for the boot STATUSTEXT).
   static const char* reset_reason();

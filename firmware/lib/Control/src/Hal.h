@@ -42,6 +42,8 @@ class Hal {
   // A change on the board worth telling the companion (a sensor found, lost
   // or reset), once, as a STATUSTEXT; nullptr: none.
   virtual const char* take_note() { return nullptr; }
+  // Bytes to the companion dropped because the UART's buffer was full (a write never waits).
+  virtual uint32_t link_tx_dropped() const { return 0; }
 };
 
 }  // namespace asv

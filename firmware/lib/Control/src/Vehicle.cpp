@@ -390,7 +390,8 @@ void Vehicle::telemetry_tick(uint64_t now_us) {
                                      static_cast<uint16_t>(link_.bad_crc() > UINT16_MAX ? UINT16_MAX : link_.bad_crc()),
                                      static_cast<uint16_t>(link_.rejected_unsigned() + link_.rejected_bad_signature()),
                                      static_cast<uint16_t>(scheduler_.total_overruns() > UINT16_MAX ? UINT16_MAX : scheduler_.total_overruns()), failsafe_,
-                                     static_cast<uint16_t>(commands_refused_ > UINT16_MAX ? UINT16_MAX : commands_refused_), 0, 0, 0, 0);
+                                     static_cast<uint16_t>(commands_refused_ > UINT16_MAX ? UINT16_MAX : commands_refused_),
+                                     static_cast<uint16_t>(hal_.link_tx_dropped() > UINT16_MAX ? UINT16_MAX : hal_.link_tx_dropped()), 0, 0, 0);
   send(msg);
   mavlink_msg_gps_raw_int_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, now_us, fix.fix_type, fix.lat_e7, fix.lon_e7, 0, to_u16(fix.hdop * 100.0f),
                                       UINT16_MAX, to_u16(fix.speed_mps * 100.0f), cog_cdeg, fix.satellites, 0, 0, 0, 0, 0, 0);
