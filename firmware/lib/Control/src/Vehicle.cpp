@@ -396,7 +396,8 @@ void Vehicle::telemetry_tick(uint64_t now_us) {
   mavlink_msg_gps_raw_int_pack_status(kSystemId, kComponentId, link_.tx_status(), &msg, now_us, fix.fix_type, fix.lat_e7, fix.lon_e7, 0, to_u16(fix.hdop * 100.0f),
                                       UINT16_MAX, to_u16(fix.speed_mps * 100.0f), cog_cdeg, fix.satellites, 0, 0, 0, 0, 0, 0);
   send(msg);
-  if ((tasks_[3].runs % 25) != 0) return;  // every 5 s: the tasks' longest runs and the control tick's latest start, measured on the board
+  if (now_us < next_timing_us_) return;  // every 5 s: the tasks' longest runs and the control tick's latest start, measured on the board
+  next_timing_us_ = now_us + kTimingEveryUs;
   static const char* const kTimingNames[kTaskCount] = {"t_io", "t_control", "t_sbes", "t_telem", "t_compass", "t_output", "t_store"};
   for (size_t i = 0; i <= kTaskCount; ++i) {
     const bool late = i == kTaskCount;

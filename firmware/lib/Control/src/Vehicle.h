@@ -75,6 +75,7 @@ class Vehicle {
   static constexpr uint32_t kOutputPeriodUs = 20000;  // 50 Hz, one ESC frame
   static constexpr size_t kTaskCount = 7;
   static constexpr uint32_t kStoreRetryUs = 5000000;  // after a refused flash write
+  static constexpr uint32_t kTimingEveryUs = 5000000;  // task timings to the companion
 
   Vehicle(Hal& hal, ParamStore& store);
   // Load parameters and apply them; call once at boot. `reset_reason`: the
@@ -162,6 +163,7 @@ class Vehicle {
   bool store_ok_ = true;
   bool boot_reported_ = false;  // the boot text went out after the companion's first heartbeat
   uint64_t store_retry_us_ = 0;
+  uint64_t next_timing_us_ = 0;
   bool store_failed_ = false;
   bool sound_speed_sent_ = false;
   // GNSS health: fix intervals and bytes vs sentences over 2 s windows.
