@@ -38,6 +38,7 @@ broke depth more than the policy alone; the cost of 2 and the
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,8 +49,9 @@ class RouteConfig:
     enabled: bool = False
     """Plan at all (the companion turns it on for a mission with a prior map)."""
     replan_every: int = 10
-    """Samples between plans (2 s at 5 Hz: the boat moves ~2 m; a plan costs ~2 ms
-    on one boat's 50 x 50 grid on a quiet machine, ~0.2 ms a sample amortised)."""
+    """Samples between plans (2 s at 5 Hz: the boat moves ~2 m). A plan (the cell costs and
+    one Dijkstra) costs ~1.5-2 ms on one boat's 50 x 50 grid, ~0.2 ms a sample amortised;
+    every sample walks ``lookahead_cells`` steps down it from the boat's cell."""
     lookahead_cells: int = 14
     """The waypoint: this many cell steps down the cost to go."""
     straight_factor: float = 1.08
@@ -160,9 +162,12 @@ class RoutePlanner:
             ok = (i2 >= 0) & (i2 < h) & (j2 >= 0) & (j2 < w)
             nbr[:, k] = np.where(ok, i2 * w + j2, -1).ravel()
         self._nbr = nbr
-        self.ahead_cell = np.tile(np.arange(cells), (self.n, 1))  # per boat and cell: the cell lookahead_cells steps down the cost to go
-        self.ahead_m = np.zeros((self.n, cells))  # ... and how far that is along the way
-        self.ahead_known = np.zeros((self.n, cells))  # ... and how well the cells on the way there are known, on average
+        self._nb = np.where(nbr >= 0, nbr, np.arange(cells)[:, None])  # off the grid: the cell itself
+        # Per boat and cell, from the last plan: the next cell down the cost to go (itself at the
+        # bottom), and how well each cell was known. The waypoint is walked from the boat's cell
+        # at each sample (lookahead_cells gathers), not for every cell at each plan.
+        self._next = np.tile(np.arange(cells), (self.n, 1))
+        self._known = np.zeros((self.n, cells))
 
     # -------------------------------------------------------------- charts
     def set_chart(self, boats: np.ndarray | slice, depth: np.ndarray, confidence: np.ndarray) -> None:
@@ -247,24 +252,41 @@ class RoutePlanner:
         ctg = dist.reshape(self.n, cells)[boats]
         self.cost_to_go[boats] = ctg.reshape(len(boats), h, w)
         # where each cell leads: its neighbour lowest in the cost to go, or itself at the bottom
-        nb = np.where(self._nbr >= 0, self._nbr, np.arange(cells)[:, None])
+        nb = self._nb
         around = ctg[:, nb]  # (boats, cells, 8)
         best = np.argmin(around, axis=2)
-        lower = np.take_along_axis(around, best[..., None], axis=2)[..., 0] < ctg
-        nxt = np.where(lower, nb[np.arange(cells)[None, :], best], np.arange(cells)[None, :])
-        # and where ``lookahead_cells`` steps down it lead, from every cell (the samples between plans only look up)
-        cell = np.tile(np.arange(cells), (len(boats), 1))
-        path = np.zeros(cell.shape)
-        known_sum = np.zeros(cell.shape)
-        for _ in range(self.cfg.lookahead_cells):
-            step = np.take_along_axis(nxt, cell, axis=1)
-            path += self.cell_m * np.hypot(step // w - cell // w, step % w - cell % w)
-            known_sum += np.take_along_axis(known, step, axis=1)
-            cell = step
-        self.ahead_cell[boats] = cell
-        self.ahead_m[boats] = path
-        self.ahead_known[boats] = known_sum / self.cfg.lookahead_cells
+        lowest = around.min(axis=2)
+        self._next[boats] = np.where(lowest < ctg, nb[np.arange(cells)[None, :], best], np.arange(cells)[None, :])
+        self._known[boats] = known
         self.plans += 1
+
+    def _ahead(self, boats: np.ndarray, cell: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """From each boat's cell, ``lookahead_cells`` steps down its last plan: the cell reached,
+        the length of the way there, and how well the cells on it are known, on average."""
+        w, steps = self.shape[1], self.cfg.lookahead_cells
+        if len(boats) <= 4:  # the companion's one boat: plain Python beats numpy's per-call overhead 20 times
+            out_cell, out_path, out_known = [], [], []
+            for b, c in zip(boats.tolist(), cell.tolist()):
+                nxt, known = self._next[b], self._known[b]
+                path = known_sum = 0.0
+                for _ in range(steps):
+                    step = int(nxt[c])
+                    di, dj = step // w - c // w, step % w - c % w
+                    path += self.cell_m * math.hypot(di, dj)
+                    known_sum += float(known[step])
+                    c = step
+                out_cell.append(c)
+                out_path.append(path)
+                out_known.append(known_sum / steps)
+            return np.array(out_cell, dtype=np.int64), np.array(out_path), np.array(out_known)
+        path = np.zeros(len(boats))
+        known_sum = np.zeros(len(boats))
+        for _ in range(steps):
+            step = self._next[boats, cell]
+            path += self.cell_m * np.hypot(step // w - cell // w, step % w - cell % w)
+            known_sum += self._known[boats, step]
+            cell = step
+        return cell, path, known_sum / steps
 
     def target(self, xy: np.ndarray, target_xy: np.ndarray, belief_mean: np.ndarray, belief_conf: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
         """What each boat's policy is shown: the true target, or the waypoint
@@ -272,6 +294,8 @@ class RoutePlanner:
         ``replan_every`` calls."""
         xy = np.asarray(xy, dtype=np.float64).reshape(self.n, 2)
         target_xy = np.asarray(target_xy, dtype=np.float64).reshape(self.n, 2)
+        if self.n == 1 and mask is None:
+            return self._target_one(xy, target_xy, belief_mean, belief_conf)
         active = self.has_chart & np.isfinite(xy).all(axis=1)
         if mask is not None:
             active &= np.asarray(mask, dtype=bool)
@@ -288,13 +312,37 @@ class RoutePlanner:
         cell = i * w + j
         here = self.cost_to_go[act].reshape(len(act), -1)[np.arange(len(act)), cell]
         self.route_m[act] = here
-        path_m = self.ahead_m[act, cell]
-        known_ahead = self.ahead_known[act, cell]
-        cell = self.ahead_cell[act, cell]
+        cell, path_m, known_ahead = self._ahead(act, cell)
         wp = np.stack([(cell % w + 0.5) * self.cell_m, (cell // w + 0.5) * self.cell_m], axis=1)
         ok = np.isfinite(here)
         self.waypoint[act[ok]] = wp[ok]
         straight = np.hypot(*(target_xy[act] - xy[act]).T)
         bends = ok & (here > self.cfg.straight_factor * straight + 1.0) & (path_m > 0) & (known_ahead >= self.cfg.min_known_ahead)
         out[act[bends]] = wp[bends]
+        return out
+
+    def _target_one(self, xy: np.ndarray, target_xy: np.ndarray, belief_mean: np.ndarray, belief_conf: np.ndarray) -> np.ndarray:
+        """``target`` for the companion's one boat in Python scalars (the same arithmetic, without
+        numpy's per-call overhead on arrays of one: ~0.05 ms a sample instead of ~0.35)."""
+        out = target_xy.copy()
+        x, y = float(xy[0, 0]), float(xy[0, 1])
+        if not (self.has_chart[0] and math.isfinite(x) and math.isfinite(y)):
+            return out
+        if self.steps[0] % self.cfg.replan_every == 0:
+            self.plan(np.zeros(1, dtype=np.int64), target_xy, belief_mean, belief_conf)
+        self.steps[0] += 1
+        h, w = self.shape
+        i = min(max(int(np.floor_divide(y, self.cell_m)), 0), h - 1)
+        j = min(max(int(np.floor_divide(x, self.cell_m)), 0), w - 1)
+        here = float(self.cost_to_go[0, i, j])
+        self.route_m[0] = here
+        cells, path, known = self._ahead(np.zeros(1, dtype=np.int64), np.array([i * w + j]))
+        cell = int(cells[0])
+        wp = ((cell % w + 0.5) * self.cell_m, (cell // w + 0.5) * self.cell_m)
+        if not math.isfinite(here):
+            return out
+        self.waypoint[0] = wp
+        straight = float(np.hypot(target_xy[0, 0] - x, target_xy[0, 1] - y))
+        if here > self.cfg.straight_factor * straight + 1.0 and path[0] > 0 and known[0] >= self.cfg.min_known_ahead:
+            out[0] = wp
         return out
