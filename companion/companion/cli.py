@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .cliargs import existing_file, int_at_least, number, onnx_policy, run_dir, run_log, signing_key_file, writable_output
+from .cliargs import existing_file, int_at_least, number, onnx_policy, run_dir, run_log, new_file, signing_key_file, writable_output
 
 
 def _mission_or_report(path: str):
@@ -160,8 +160,18 @@ def cmd_signing(a) -> int:
 
     from .health import InspectError, setup_signing
 
+    key = a.key
+    if a.new_key:
+        import os
+        import secrets
+
+        key = secrets.token_bytes(32)
+        fd = os.open(a.new_key, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)  # readable by its owner only
+        with os.fdopen(fd, "w") as f:
+            f.write(key.hex() + "\n")
+        print(f"new key in {a.new_key} (keep it: the mission's signing_key names it)", file=sys.stderr)
     try:
-        res = setup_signing(a.link, None if a.off else a.key, a.old_key)
+        res = setup_signing(a.link, None if a.off else key, a.old_key)
     except InspectError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
@@ -242,6 +252,7 @@ def build_parser() -> argparse.ArgumentParser:
     sg.add_argument("--link", default="serial:///dev/ttyUSB0:921600")
     g = sg.add_mutually_exclusive_group(required=True)
     g.add_argument("--key", type=signing_key_file, help="a file of 64 hex characters (the mission's signing_key file)")
+    g.add_argument("--new-key", type=new_file, metavar="FILE", help="make a new random key in FILE (64 hex characters; never overwrites) and use it")
     g.add_argument("--off", action="store_true", help="switch signing off")
     sg.add_argument("--old-key", type=signing_key_file, help="the key the board has now, if signing is on already")
     sg.set_defaults(func=cmd_signing)

@@ -71,6 +71,14 @@ def signing_key_file(text: str) -> bytes:
     return bytes.fromhex(hexkey)
 
 
+def new_file(text: str) -> str:
+    """A file to create that must not exist yet (a key is never overwritten)."""
+    writable_output(text)
+    if Path(text).exists():
+        raise argparse.ArgumentTypeError(f"{text} exists already: give a new file name (a key is never overwritten)")
+    return text
+
+
 def existing_dir(text: str) -> str:
     p = Path(text)
     if not p.is_dir():
