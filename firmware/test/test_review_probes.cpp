@@ -10,6 +10,7 @@
 using namespace asv;
 using namespace asv_test;
 
+TEST_F(Boat, Probe_P5_HeartbeatFailsafeLatches) {
   get_going();
   keep_alive(1000, 1.0f);
   keep_alive(2000, 1.0f, /*hb=*/false);
