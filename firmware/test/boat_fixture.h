@@ -97,6 +97,16 @@ struct MemoryStore : ParamStore {
   bool has_key = false;
 };
 
+// A Ping distance_simple (1211) reply: mm, confidence %.
+inline std::vector<uint8_t> ping_distance_simple(uint32_t mm, uint8_t confidence) {
+  std::vector<uint8_t> f = {'B', 'R', 5, 0, 0xbb, 0x04, 0, 0, static_cast<uint8_t>(mm), static_cast<uint8_t>(mm >> 8), static_cast<uint8_t>(mm >> 16), 0, confidence};
+  uint16_t sum = 0;
+  for (uint8_t b : f) sum += b;
+  f.push_back(static_cast<uint8_t>(sum));
+  f.push_back(static_cast<uint8_t>(sum >> 8));
+  return f;
+}
+
 // "$" + body + "*hh\r\n" with its checksum.
 inline std::string nmea_line(const std::string& body) {
   uint8_t sum = 0;
@@ -170,11 +180,7 @@ class Boat : public ::testing::Test {
     hal.sbes.insert(hal.sbes.end(), s.begin(), s.end());
   }
   void depth(uint32_t mm, uint8_t confidence = 90) {
-    std::vector<uint8_t> f = {'B', 'R', 5, 0, 0xbb, 0x04, 0, 0, static_cast<uint8_t>(mm), static_cast<uint8_t>(mm >> 8), static_cast<uint8_t>(mm >> 16), 0, confidence};
-    uint16_t sum = 0;
-    for (uint8_t b : f) sum += b;
-    f.push_back(static_cast<uint8_t>(sum));
-    f.push_back(static_cast<uint8_t>(sum >> 8));
+    const std::vector<uint8_t> f = ping_distance_simple(mm, confidence);
     hal.sbes.insert(hal.sbes.end(), f.begin(), f.end());
   }
   // Advance time in 1 ms steps, running whatever the scheduler says is due.

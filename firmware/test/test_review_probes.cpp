@@ -81,12 +81,7 @@ TEST_F(Boat, Probe_PingConfidenceZeroIsNoBottom) {
     if (k % 10 == 0) {
       heartbeat();
       gnss();
-      std::vector<uint8_t> f = {'B', 'R', 5, 0, 0xbb, 0x04, 0, 0, 0, 0, 0, 0, 0};
-      uint16_t sum = 0;
-      for (uint8_t b : f) sum += b;
-      f.push_back(static_cast<uint8_t>(sum));
-      f.push_back(static_cast<uint8_t>(sum >> 8));
-      hal.sbes.insert(hal.sbes.end(), f.begin(), f.end());
+      depth(0, 0);  // confidence 0: no bottom
     }
     if (k % 10 == 5) command(fw.sample_seq(), 1.0f, 0.0f);
     run_ms(10);

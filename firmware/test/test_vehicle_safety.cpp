@@ -614,11 +614,7 @@ TEST_F(Safety, AFactoryUbloxIsFoundAtItsBaudRateAndSetTo115200AndFiveHertz) {
       uint8_t buf[MAVLINK_MAX_PACKET_LEN];
       const size_t n = Link::to_bytes(m, buf);
       h.to_fw.insert(h.to_fw.end(), buf, buf + n);
-      std::vector<uint8_t> f = {'B', 'R', 5, 0, 0xbb, 0x04, 0, 0, 0xd0, 0x07, 0, 0, 90};
-      uint16_t sum = 0;
-      for (uint8_t b : f) sum += b;
-      f.push_back(static_cast<uint8_t>(sum));
-      f.push_back(static_cast<uint8_t>(sum >> 8));
+      const std::vector<uint8_t> f = ping_distance_simple(2000, 90);
       h.sbes.insert(h.sbes.end(), f.begin(), f.end());
     }
     h.t += 1000;

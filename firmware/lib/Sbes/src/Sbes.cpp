@@ -7,6 +7,7 @@ namespace asv {
 namespace {
 uint32_t le32(const uint8_t* p) { return p[0] | (p[1] << 8) | (p[2] << 16) | (static_cast<uint32_t>(p[3]) << 24); }
 uint16_t le16(const uint8_t* p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
+size_t ping_message(uint16_t id, const uint8_t* payload, uint16_t len, uint8_t* out, size_t cap);
 }  // namespace
 
 bool PingParser::feed(uint8_t c, uint64_t now_us) {
@@ -91,34 +92,31 @@ bool PingParser::finish(uint64_t now_us) {
   return true;
 }
 
-size_t PingParser::build_set_speed_of_sound(uint32_t mm_per_s, uint8_t* out, size_t cap) {
-  constexpr size_t kLen = 8 + 4 + 2;
-  if (cap < kLen) return 0;
-  const uint8_t frame[12] = {'B', 'R', 4, 0, kSetSpeedOfSound & 0xff, kSetSpeedOfSound >> 8, 0, 0, static_cast<uint8_t>(mm_per_s), static_cast<uint8_t>(mm_per_s >> 8),
-                             static_cast<uint8_t>(mm_per_s >> 16), static_cast<uint8_t>(mm_per_s >> 24)};
+namespace {
+// A Ping message to the sounder: 'B' 'R', payload length, id, src 0, dst 0, payload, byte sum.
+size_t ping_message(uint16_t id, const uint8_t* payload, uint16_t len, uint8_t* out, size_t cap) {
+  const size_t total = 8u + len + 2u;
+  if (cap < total) return 0;
+  const uint8_t header[8] = {'B', 'R', static_cast<uint8_t>(len & 0xff), static_cast<uint8_t>(len >> 8), static_cast<uint8_t>(id & 0xff), static_cast<uint8_t>(id >> 8), 0, 0};
   uint16_t sum = 0;
-  for (size_t i = 0; i < 12; ++i) {
-    out[i] = frame[i];
-    sum += frame[i];
+  for (size_t i = 0; i < total - 2; ++i) {
+    out[i] = i < 8 ? header[i] : payload[i - 8];
+    sum += out[i];
   }
-  out[12] = static_cast<uint8_t>(sum & 0xff);
-  out[13] = static_cast<uint8_t>(sum >> 8);
-  return kLen;
+  out[total - 2] = static_cast<uint8_t>(sum & 0xff);
+  out[total - 1] = static_cast<uint8_t>(sum >> 8);
+  return total;
+}
+}  // namespace
+
+size_t PingParser::build_set_speed_of_sound(uint32_t mm_per_s, uint8_t* out, size_t cap) {
+  const uint8_t p[4] = {static_cast<uint8_t>(mm_per_s), static_cast<uint8_t>(mm_per_s >> 8), static_cast<uint8_t>(mm_per_s >> 16), static_cast<uint8_t>(mm_per_s >> 24)};
+  return ping_message(kSetSpeedOfSound, p, sizeof p, out, cap);
 }
 
 size_t PingParser::build_request(uint16_t message_id, uint8_t* out, size_t cap) {
-  constexpr size_t kLen = 8 + 2 + 2;
-  if (cap < kLen) return 0;
-  const uint8_t frame[10] = {'B', 'R', 2, 0, kGeneralRequest & 0xff, kGeneralRequest >> 8, 0, 0, static_cast<uint8_t>(message_id & 0xff),
-                             static_cast<uint8_t>(message_id >> 8)};
-  uint16_t sum = 0;
-  for (size_t i = 0; i < 10; ++i) {
-    out[i] = frame[i];
-    sum += frame[i];
-  }
-  out[10] = static_cast<uint8_t>(sum & 0xff);
-  out[11] = static_cast<uint8_t>(sum >> 8);
-  return kLen;
+  const uint8_t p[2] = {static_cast<uint8_t>(message_id & 0xff), static_cast<uint8_t>(message_id >> 8)};
+  return ping_message(kGeneralRequest, p, sizeof p, out, cap);
 }
 
 bool NmeaDepthParser::feed(uint8_t c, uint64_t now_us) {
