@@ -97,6 +97,13 @@ struct MemoryStore : ParamStore {
   bool has_key = false;
 };
 
+// A message's bytes into a HAL's companion queue (for a Vehicle of a test's own).
+inline void to_hal(QueueHal& h, const mavlink_message_t& m) {
+  uint8_t buf[MAVLINK_MAX_PACKET_LEN];
+  const size_t n = Link::to_bytes(m, buf);
+  h.to_fw.insert(h.to_fw.end(), buf, buf + n);
+}
+
 // A Ping distance_simple (1211) reply: mm, confidence %.
 inline std::vector<uint8_t> ping_distance_simple(uint32_t mm, uint8_t confidence) {
   std::vector<uint8_t> f = {'B', 'R', 5, 0, 0xbb, 0x04, 0, 0, static_cast<uint8_t>(mm), static_cast<uint8_t>(mm >> 8), static_cast<uint8_t>(mm >> 16), 0, confidence};

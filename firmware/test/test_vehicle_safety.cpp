@@ -474,9 +474,7 @@ TEST_F(Safety, SigningIsSwitchedOnOverTheLinkStoredAndInForceAfterAReboot) {
   EXPECT_TRUE(rebooted.link().signing());
   Link plain{255, 191};
   mavlink_msg_command_long_pack_status(255, 191, plain.tx_status(), &m, 1, 1, MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0);
-  uint8_t buf[MAVLINK_MAX_PACKET_LEN];
-  const size_t n = Link::to_bytes(m, buf);
-  h2.to_fw.insert(h2.to_fw.end(), buf, buf + n);
+  to_hal(h2, m);
   for (int i = 0; i < 5; ++i) {
     h2.t += 1000;
     rebooted.poll();
@@ -611,9 +609,7 @@ TEST_F(Safety, AFactoryUbloxIsFoundAtItsBaudRateAndSetTo115200AndFiveHertz) {
   for (int ms = 0; ms < 2000; ++ms) {
     if (ms % 100 == 0) {
       mavlink_msg_heartbeat_pack_status(255, 191, c.tx_status(), &m, MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE);
-      uint8_t buf[MAVLINK_MAX_PACKET_LEN];
-      const size_t n = Link::to_bytes(m, buf);
-      h.to_fw.insert(h.to_fw.end(), buf, buf + n);
+      to_hal(h, m);
       const std::vector<uint8_t> f = ping_distance_simple(2000, 90);
       h.sbes.insert(h.sbes.end(), f.begin(), f.end());
     }
@@ -622,9 +618,7 @@ TEST_F(Safety, AFactoryUbloxIsFoundAtItsBaudRateAndSetTo115200AndFiveHertz) {
     v.poll();
   }
   mavlink_msg_command_long_pack_status(255, 191, c.tx_status(), &m, 1, 1, MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0);
-  uint8_t buf[MAVLINK_MAX_PACKET_LEN];
-  const size_t n = Link::to_bytes(m, buf);
-  h.to_fw.insert(h.to_fw.end(), buf, buf + n);
+  to_hal(h, m);
   for (int ms = 0; ms < 10; ++ms) {
     h.t += 1000;
     v.poll();
