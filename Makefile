@@ -18,7 +18,7 @@ $(STAMP): companion/pyproject.toml training/pyproject.toml
 setup: $(STAMP)
 
 # 120 training and 100 unseen test lakes (disjoint seeds), with a PNG each.
-$(MAPS): $(STAMP) training/training/maps.py
+$(MAPS): $(STAMP) training/training/sim/maps.py
 	$(PY) -m training generate-maps --out data/maps
 	touch $@
 
@@ -26,8 +26,10 @@ maps: $(MAPS)
 
 test: test-firmware test-python
 
-# hil_tests run the firmware SITL binary, so the firmware is built first.
+# The import layering first (.importlinter: rooms, no torch in the companion or the simulator,
+# no circles), then the suites; hil_tests run the firmware SITL binary, so the firmware is built first.
 test-python: setup firmware
+	PYTHONPATH=training:companion $(VENV)/bin/lint-imports
 	$(PY) -m pytest -q companion/tests training/tests hil_tests
 
 # The firmware core, offline: CMake + GoogleTest (Debian's libgtest-dev), MAVLink headers from mavgen,

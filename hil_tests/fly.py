@@ -38,8 +38,8 @@ from lockstep import Faults, LockstepWorld  # noqa: E402
 from sitl import SITL_BINARY, Sitl  # noqa: E402
 
 from companion.mission import MissionError, load_mission  # noqa: E402
-from training.mapset import MapSet  # noqa: E402
-from training.maps import load_map  # noqa: E402
+from training.sim.mapset import MapSet  # noqa: E402
+from training.sim.maps import load_map  # noqa: E402
 
 
 def fail(msg: str) -> int:

@@ -31,7 +31,7 @@ sample the world's random streams start afresh from the seed, and the
 command answering it is waited for like every later one. A mission is then
 the same on a quiet machine and a loaded one.
 
-The boat is the training dynamics (`training.dynamics`) driven by the PWM the
+The boat is the training dynamics (`training.sim.dynamics`) driven by the PWM the
 firmware outputs; GNSS (GGA + RMC: the position, plus `Faults.gnss_noise_m`
 of error, and the true speed and course over ground) goes out at 5 Hz, a compass reading (heading + noise + bias) every 20 ms, and each ping
 request is answered with the map's depth under the boat plus noise -- unless
@@ -54,9 +54,9 @@ import numpy as np
 from companion import dialect
 from companion.geo import LocalFrame
 from sitl import RelayPorts, Sitl, bow_heading_deg, gnss_sentences, is_ping_request, ping_distance
-from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
-from training.mapset import MapSet
-from training.mixer import MixerConfig, pwm_to_thrust
+from training.sim.dynamics import BoatParams, BoatState, substep, thrust_newtons
+from training.sim.mapset import MapSet
+from training.sim.mixer import MixerConfig, pwm_to_thrust
 
 @dataclass
 class Faults:

@@ -27,8 +27,8 @@ sys.path.insert(0, str(HERE))
 from companion.cliargs import existing_dir, int_at_least, number, onnx_policy  # noqa: E402
 from companion.geo import LocalFrame  # noqa: E402
 from sitl import Sitl  # noqa: E402
-from training.mapset import MapSet  # noqa: E402
-from training.world import BoatWorld  # noqa: E402
+from training.sim.mapset import MapSet  # noqa: E402
+from training.sim.world import BoatWorld  # noqa: E402
 from lockstep import Faults, LockstepWorld  # noqa: E402
 from world import HilWorld  # noqa: E402
 

@@ -25,7 +25,7 @@ from lockstep import Faults  # noqa: E402
 from mission import Flight  # noqa: E402
 
 from companion.cliargs import existing_dir, int_at_least, onnx_policy  # noqa: E402
-from training.mapset import MapSet  # noqa: E402
+from training.sim.mapset import MapSet  # noqa: E402
 
 T_FAULT_S = 8.0  # firmware seconds after the first command
 

@@ -35,11 +35,11 @@ from mission import pick_episode, run  # noqa: E402
 from companion.cliargs import existing_dir, existing_file, int_at_least, number, onnx_policy, writable_output  # noqa: E402
 from companion.escape import MISSION_DEFAULT  # noqa: E402
 from companion.policy import OnnxPolicy  # noqa: E402
-from training.compare import mcnemar_p as exact_mcnemar_p  # noqa: E402
-from training.config import WorldConfig  # noqa: E402
-from training.evaluate import merge_config  # noqa: E402
-from training.mapset import MapSet  # noqa: E402
-from training.world import SUCCESS, BoatWorld  # noqa: E402
+from training.analysis.compare import mcnemar_p as exact_mcnemar_p  # noqa: E402
+from training.sim.config import WorldConfig  # noqa: E402
+from training.analysis.evaluate import merge_config  # noqa: E402
+from training.sim.mapset import MapSet  # noqa: E402
+from training.sim.world import SUCCESS, BoatWorld  # noqa: E402
 
 MISSION_S = 80.0  # the simulator's timeout: 400 steps of 0.2 s
 

@@ -46,7 +46,7 @@ NONNEG = ("negative", "nan", "string")
 @pytest.fixture(scope="module")
 def env(tmp_path_factory):
     """Good files for the arguments that are not under test, and the bad ones."""
-    from training.maps import DepthMap
+    from training.sim.maps import DepthMap
 
     d = tmp_path_factory.mktemp("bad_inputs")
     maps = d / "maps"
@@ -202,7 +202,7 @@ def test_every_shipped_command_is_in_the_table():
 
 
 def test_a_lake_that_is_all_land_or_unsafe_at_the_start_is_refused_by_fly(env, tmp_path, capsys):
-    from training.maps import DepthMap
+    from training.sim.maps import DepthMap
 
     land = tmp_path / "land.npz"
     DepthMap(depth=np.full((100, 100), np.nan, np.float32), resolution_m=0.1, name="land").save(land)

@@ -119,7 +119,7 @@ def test_handshake_command_per_sample_and_target_reached(tmp_path, boat):
     r = replay(run_dir(tmp_path))
     assert r["samples"] == len(seqs) and r["max_action_difference"] < 1e-5
     # The survey is a map in the project's format.
-    from training.maps import load_map
+    from training.sim.maps import load_map
 
     sv = survey(run_dir(tmp_path), tmp_path / "survey.npz")
     m = load_map(tmp_path / "survey.npz")

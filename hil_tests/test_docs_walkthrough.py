@@ -25,7 +25,7 @@ import pytest
 from companion.mission import load_mission
 from lockstep import LockstepWorld
 from sitl import RealtimeWorld, Sitl
-from training.mapset import MapSet
+from training.sim.mapset import MapSet
 
 ROOT = Path(__file__).resolve().parents[1]
 FIELD = ROOT / "docs" / "field.md"
@@ -61,7 +61,7 @@ def safe_start(one: MapSet, target, limit: float, shore: float, want_m: float = 
 @pytest.fixture(scope="module")
 def lake(tmp_path_factory):
     """An unseen lake on which the example mission's target is in safe water."""
-    from training.maps import generate_lake, load_map, map_seeds
+    from training.sim.maps import generate_lake, load_map, map_seeds
 
     mission = load_mission(ROOT / "missions" / "example_lake.yaml")
     d = tmp_path_factory.mktemp("lake")
@@ -114,7 +114,7 @@ def test_the_field_procedure_runs_as_written(tmp_path, lake):
             continue
         if cmd.startswith("python hil_tests/fly.py"):
             # A rehearsal in the loop: the demo mission and its lake, as `make maps` writes it.
-            from training.maps import generate_lake
+            from training.sim.maps import generate_lake
 
             lake_file = re.search(r"--lake (\S+)", cmd).group(1)
             seed = int(re.search(r"lake_(\d+)\.npz", lake_file).group(1))

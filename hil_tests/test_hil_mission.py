@@ -11,7 +11,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def test_maps(tmp_path_factory):
-    from training.maps import generate_lake, map_seeds
+    from training.sim.maps import generate_lake, map_seeds
 
     d = tmp_path_factory.mktemp("lakes")
     seed = map_seeds("test", 1)[0]

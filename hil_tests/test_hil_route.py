@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from mission import Flight
-from training.mapset import MapSet
+from training.sim.mapset import MapSet
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = Path(os.environ.get("ASV_HIL_POLICY", ROOT / "models" / "default.onnx"))
@@ -22,7 +22,7 @@ SHIPPED = Path(os.environ.get("ASV_HIL_POLICY", ROOT / "models" / "default.onnx"
 
 @pytest.fixture(scope="module")
 def lake(tmp_path_factory):
-    from training.maps import generate_lake, map_seeds
+    from training.sim.maps import generate_lake, map_seeds
 
     d = tmp_path_factory.mktemp("lake")
     seed = map_seeds("test", 5)[4]

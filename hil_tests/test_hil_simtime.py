@@ -16,7 +16,7 @@ import pytest
 from lockstep import Faults
 from mission import Flight as _Flight
 from soak import soak
-from training.mapset import MapSet
+from training.sim.mapset import MapSet
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = Path(os.environ.get("ASV_HIL_POLICY", ROOT / "models" / "default.onnx"))  # the shipped policy, or yours
@@ -27,7 +27,7 @@ TICK_S = 0.2
 @pytest.fixture(scope="module")
 def lakes(tmp_path_factory):
     """The first 20 unseen (test-split) lakes, generated as `make maps` does."""
-    from training.maps import generate_lake, map_seeds
+    from training.sim.maps import generate_lake, map_seeds
 
     d = tmp_path_factory.mktemp("lakes")
     for seed in map_seeds("test", 20):

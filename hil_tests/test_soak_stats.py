@@ -71,8 +71,8 @@ def test_a_soak_from_a_later_first_mission_flies_the_same_missions_under_the_sam
     from pathlib import Path
 
     from soak import soak
-    from training.maps import generate_lake, map_seeds
-    from training.mapset import MapSet
+    from training.sim.maps import generate_lake, map_seeds
+    from training.sim.mapset import MapSet
 
     for seed in map_seeds("test", 4):
         generate_lake(seed).save(tmp_path / f"lake_{seed}.npz")

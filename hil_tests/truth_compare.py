@@ -32,7 +32,7 @@ from soak import MISSION_S, firmware_params, simulate  # noqa: E402
 from companion.cliargs import existing_dir, int_at_least, number, onnx_policy, writable_output  # noqa: E402
 from companion.policy import OnnxPolicy  # noqa: E402
 from companion.runlog import read_samples  # noqa: E402
-from training.mapset import MapSet  # noqa: E402
+from training.sim.mapset import MapSet  # noqa: E402
 
 
 def compare(res: dict, moving_mps: float = 0.3) -> dict:

@@ -1,7 +1,7 @@
 """The simulated boat and lake for hardware-in-the-loop runs (real time).
 
 The firmware SITL's PWM drives the same 3-DOF dynamics and thrusters as
-training (``training.dynamics``); the world plays the sensors into the SITL:
+training (``training.sim.dynamics``); the world plays the sensors into the SITL:
 NMEA GGA + RMC at 5 Hz from the boat's position and velocity over ground,
 and a Ping ``distance_simple`` answer to each ping request, read on the same
 ``.npz`` map with the echosounder's noise. Faults are switches the scenario
@@ -20,9 +20,9 @@ import numpy as np
 
 from companion.geo import LocalFrame
 from sitl import Sitl, bow_heading_deg, gnss_sentences, is_ping_request, ping_distance
-from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
-from training.mapset import MapSet
-from training.mixer import MixerConfig, pwm_to_thrust
+from training.sim.dynamics import BoatParams, BoatState, substep, thrust_newtons
+from training.sim.mapset import MapSet
+from training.sim.mixer import MixerConfig, pwm_to_thrust
 
 
 class HilWorld:

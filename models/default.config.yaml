@@ -1,5 +1,5 @@
 # models/default.onnx: the mean action of eight trained networks, one ONNX file
-# (training/training/ensemble.py; docs/training.md, "An ensemble of the trained networks"
+# (training/training/learn/ensemble.py; docs/training.md, "An ensemble of the trained networks"
 # and "The same episodes for every policy"). Eight since 2026-12-17 (five before: the first five below).
 # The observation is gp_plane's (its frame holds gp's); every member reads its own columns.
 # default.world_config.yaml is the world config the file carries (the first member's).

@@ -3,7 +3,7 @@
 This is the reference implementation of the contract in ARCHITECTURE.md and
 the paper's Eq. (GP), Eq. (proxy) and the gradient-based extrapolation. The
 companion runs it with N = 1; training runs it (or its JIT twin in
-``training.fast_belief``, tested equal to this) with N in the hundreds.
+``training.sim.fast_belief``, tested equal to this) with N in the hundreds.
 
 Units: metres everywhere. The belief grid has square cells of
 ``cell_size_m`` (default 1 m); the length-scale is 1 m (the paper's "3.0"

@@ -14,7 +14,7 @@ policy's own business throughout, so the detour respects the safe band as
 any leg does. Then the real target comes back. An escape that did not move
 the boat is followed at once by one to the other side; sides alternate.
 
-One class for N boats, run the same way by the simulator (``training.world``,
+One class for N boats, run the same way by the simulator (``training.sim.world``,
 ``escape`` in its config, off unless set) and by the companion's pilot (the
 mission's ``escape`` section), on the position the boat knows.
 """

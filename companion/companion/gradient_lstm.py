@@ -1,6 +1,6 @@
 """The LSTM gradient estimator (the paper's LSTM baseline), run in numpy.
 
-Trained by ``training.lstm`` (torch) on logged trajectories to predict the
+Trained by ``training.learn.lstm`` (torch) on logged trajectories to predict the
 true depth gradients in the four probe directions from what the boat
 measures each step; frozen and saved as ``.npz``; run here batched over N
 boats so that the simulator and the boat use the same code, without torch.

@@ -5,7 +5,7 @@ place of the target -- the same hook the stuck-boat escape uses, so the policy
 is unchanged.
 
 One class for N boats, run alike by the companion (N = 1, ``companion.pilot``)
-and the simulator (``training.world``, ``evaluate --prior``). Per boat and
+and the simulator (``training.sim.world``, ``evaluate --prior``). Per boat and
 cell of the belief grid, a cost:
 
 - 1, plus ``unknown_cost * (1 - c)`` for how little is known (c: the chart's

@@ -1,8 +1,8 @@
 import pytest
 
 from lakes import strip_lake
-from training.maps import generate_lake, map_seeds
-from training.mapset import MapSet, TaskConfig
+from training.sim.maps import generate_lake, map_seeds
+from training.sim.mapset import MapSet, TaskConfig
 
 
 @pytest.fixture(scope="session")

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from training.maps import DepthMap
+from training.sim.maps import DepthMap
 
 
 def strip_lake() -> DepthMap:

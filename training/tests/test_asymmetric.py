@@ -9,7 +9,7 @@ import yaml
 
 from test_train import write_config
 from training.cli import main as cli
-from training.world import CRITIC_SIZE, BoatWorld
+from training.sim.world import CRITIC_SIZE, BoatWorld
 
 
 def test_critic_features_are_appended_without_changing_the_policy_inputs(lake_maps):
@@ -56,7 +56,7 @@ def asym_run(tmp_path, lake_dir):
 
 def test_asymmetric_sac_trains_and_exports_the_actor_alone(asym_run):
     from companion.policy import OnnxPolicy
-    from training.export import load_model
+    from training.learn.export import load_model
 
     model = load_model(asym_run / "best_model.zip")
     n = model.policy.actor_obs_size
@@ -87,7 +87,7 @@ def test_asymmetric_sac_trains_and_exports_the_actor_alone(asym_run):
 
 
 def test_critic_features_are_refused_where_they_cannot_work(tmp_path):
-    from training.train import TrainConfig
+    from training.learn.train import TrainConfig
 
     with pytest.raises(ValueError, match="critic_features"):
         TrainConfig.from_dict({"algo": "ppo", "critic_features": True})

@@ -1,8 +1,8 @@
 import pytest
 import numpy as np
 
-from training.bench import run_bench
-from training.difficulty import difficulty_report, straight_line_unsafe
+from training.analysis.bench import run_bench
+from training.analysis.difficulty import difficulty_report, straight_line_unsafe
 
 
 def test_bench_reports_positive_rates_for_each_variant(lake_dir):
@@ -34,7 +34,7 @@ def test_depth_blind_controller_fails_where_the_line_is_unsafe(lake_maps):
 def test_sac_gradient_rate_is_measured_and_threads_are_restored():
     import torch
 
-    from training.bench import sac_gradient_rate
+    from training.analysis.bench import sac_gradient_rate
 
     before = torch.get_num_threads()
     rate = sac_gradient_rate([16, 16], threads=1, batch_size=32, obs_size=8, steps=20)
@@ -45,7 +45,7 @@ def test_sac_gradient_rate_is_measured_and_threads_are_restored():
 def test_bench_times_the_world_again_beside_a_busy_neighbour_and_stops_it(lake_dir):
     import os
 
-    from training.bench import busy_neighbour
+    from training.analysis.bench import busy_neighbour
 
     with busy_neighbour() as pid:
         with open(f"/proc/{pid}/stat") as f:

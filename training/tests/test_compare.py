@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from training.cli import main
-from training.compare import mcnemar_p, paired_difference
-from training.difficulty import goal_seeking_action
-from training.rollout import run_episodes
-from training.world import BoatWorld
+from training.analysis.compare import mcnemar_p, paired_difference
+from training.analysis.difficulty import goal_seeking_action
+from training.sim.rollout import run_episodes
+from training.sim.world import BoatWorld
 
 DEPLOYMENT = {"variant": "gp", "max_steps": 80, "randomization": "deployment"}
 

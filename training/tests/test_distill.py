@@ -1,4 +1,4 @@
-"""DAgger from a policy that sees more (``training.distill``), with tiny budgets."""
+"""DAgger from a policy that sees more (``training.learn.distill``), with tiny budgets."""
 
 import csv
 import json
@@ -10,7 +10,7 @@ import yaml
 
 from test_train import write_config
 from training.cli import main as cli
-from training.export import load_model
+from training.learn.export import load_model
 
 
 @pytest.fixture(scope="module")
@@ -48,9 +48,9 @@ def test_distill_fits_a_gp_student_to_a_privileged_teacher_and_exports(tmp_path,
 
     # The student imitates: on the teacher's own states (the lockstep worlds of iteration 0), its
     # action is far closer to the teacher's than an untrained network of the same shape.
-    from training.config import WorldConfig
-    from training.mapset import MapSet
-    from training.world import BoatWorld
+    from training.sim.config import WorldConfig
+    from training.sim.mapset import MapSet
+    from training.sim.world import BoatWorld
 
     twc = WorldConfig.from_any(yaml.safe_load((teacher.parent / "world_config.yaml").read_text()))
     swc = WorldConfig.from_any(wc)

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
+from training.sim.dynamics import BoatParams, BoatState, substep, thrust_newtons
 
 P = BoatParams()
 
@@ -64,7 +64,7 @@ def test_reverse_thrust_is_weaker_than_forward():
 @pytest.mark.parametrize("with_current", [False, True])
 def test_numba_kernel_and_numpy_path_step_boats_identically(with_current, monkeypatch):
     """The world's many boats take the kernel, the HIL world's one boat numpy: bit for bit the same model."""
-    import training.dynamics as dyn
+    import training.sim.dynamics as dyn
 
     rng = np.random.default_rng(4)
     n, steps = 64, 100

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from companion.policy import OnnxPolicy
-from training.ensemble import ensemble_onnx
-from training.export import export_onnx
+from training.learn.ensemble import ensemble_onnx
+from training.learn.export import export_onnx
 
 DEPLOYMENT = {"randomization": "deployment", "mixer": {"slew_per_s": 4.0}}
 
@@ -14,7 +14,7 @@ def _policy(tmp_path, lake_dir, name, seed, **world):
     """An untrained SAC actor (random weights) exported with its world config."""
     from stable_baselines3 import SAC
 
-    from training.config import WorldConfig
+    from training.sim.config import WorldConfig
     from training.envs import make_vec_env
 
     wc = WorldConfig.from_any({"maps_dir": str(lake_dir), **world}).to_dict()
@@ -28,8 +28,8 @@ def test_the_ensemble_acts_as_the_mean_of_its_members_on_their_own_observations(
     network the gp world's, the gp_plane network the gp_plane world's (same
     seed, same commands); the ensemble, given only the gp_plane observation,
     returns the mean of their actions."""
-    from training.config import WorldConfig
-    from training.world import BoatWorld
+    from training.sim.config import WorldConfig
+    from training.sim.world import BoatWorld
 
     gp = _policy(tmp_path, lake_dir, "gp", 1, variant="gp", **DEPLOYMENT)
     plane = _policy(tmp_path, lake_dir, "plane", 2, variant="gp_plane", **DEPLOYMENT)
@@ -82,7 +82,7 @@ def test_the_shipped_policy_is_the_ensemble_of_the_committed_networks_it_names()
     action is their mean, each reading its own columns of the observation."""
     from pathlib import Path
 
-    from training.ensemble import member_columns, world_config_of
+    from training.learn.ensemble import member_columns, world_config_of
 
     models = Path(__file__).resolve().parents[2] / "models"
     shipped = OnnxPolicy(models / "default.onnx")

@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 
 from companion.policy import OnnxPolicy, PolicyError
-from training.evaluate import evaluate
-from training.export import export_onnx, lean_graph, max_abs_difference
-from training.rollout import metrics, run_episodes
-from training.world import DEPTH_BREAK, SUCCESS, TIMEOUT, BoatWorld
+from training.analysis.evaluate import evaluate
+from training.learn.export import export_onnx, lean_graph, max_abs_difference
+from training.sim.rollout import metrics, run_episodes
+from training.sim.world import DEPTH_BREAK, SUCCESS, TIMEOUT, BoatWorld
 
 REQUIRED = {"success_rate", "efficiency_score", "depth_break_rate", "velocity_smoothness", "heading_smoothness", "mean_episode_length", "episodes"}
 
@@ -45,8 +45,8 @@ def test_rollout_smoothness_matches_a_step_by_step_count(strip_maps):
 
 
 def test_rollout_records_where_each_episode_went(lake_maps):
-    from training.difficulty import goal_seeking_action
-    from training.rollout import by_outcome
+    from training.analysis.difficulty import goal_seeking_action
+    from training.sim.rollout import by_outcome
 
     cfg = {"variant": "no_gp", "max_steps": 60}
     still = run_episodes(BoatWorld(4, cfg, seed=1, maps=lake_maps), lambda w: np.zeros((w.n, 2)), 4)
@@ -66,7 +66,7 @@ def test_rollout_records_where_each_episode_went(lake_maps):
 
 
 def test_outcomes_by_detour_on_hand_made_episodes():
-    from training.rollout import by_detour
+    from training.sim.rollout import by_detour
 
     ep = {
         "outcome": np.array([SUCCESS, SUCCESS, TIMEOUT, DEPTH_BREAK, SUCCESS]),
@@ -206,7 +206,7 @@ def test_probe_error_feeds_every_shadow_belief_the_worlds_readings(tiny_model, t
     import json
 
     from training.cli import main
-    from training.probe_error import probe_errors
+    from training.analysis.probe_error import probe_errors
 
     out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
     res = probe_errors(str(out), str(lake_dir), baselines=(0.0, 1.0), boats=8, steps=60)
@@ -230,7 +230,7 @@ def test_probe_error_compares_plane_settings_on_the_same_readings(tiny_model, tm
     import json
 
     from training.cli import main
-    from training.probe_error import probe_errors
+    from training.analysis.probe_error import probe_errors
 
     out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
     res = probe_errors(str(out), str(lake_dir), baselines=(0.0,), boats=8, steps=60, planes={"same": {}, "wide": {"lengthscale_m": 8.0, "readings": 6}})
@@ -256,7 +256,7 @@ def test_probe_error_compares_belief_settings_on_the_same_readings(tiny_model, t
     import json
 
     from training.cli import main
-    from training.probe_error import probe_errors
+    from training.analysis.probe_error import probe_errors
 
     out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
     beliefs = {"same": {}, "raw": {"reference": "reading"}, "l3": {"lengthscale_m": 3.0}, "far": {"probe_m": 3.0}}
@@ -298,7 +298,7 @@ def test_break_anatomy_accounts_for_every_stay_in_the_margin(tiny_model, tmp_pat
     ended; with 0.5 m the breaks split into those from inside and outside."""
     import json
 
-    from training.break_anatomy import break_anatomy
+    from training.analysis.break_anatomy import break_anatomy
     from training.cli import main
 
     out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
@@ -346,8 +346,8 @@ def test_evaluate_with_a_prior_routes_on_charts_made_as_a_user_gets_them(tiny_mo
     import json
 
     from training.cli import main
-    from training.evaluate import evaluate
-    from training.prior import merge_beliefs, parse_prior
+    from training.analysis.evaluate import evaluate
+    from training.sim.prior import merge_beliefs, parse_prior
 
     out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
     base, ep0 = evaluate(str(out), str(lake_dir), episodes=12, paired=True, progress=False)
@@ -374,9 +374,9 @@ def test_the_world_and_the_pilot_show_the_same_waypoint_on_the_same_chart(lake_d
     """One planner for both: a boat in the world and the companion's pilot at the same
     place with the same chart and belief are shown the same point."""
     from companion.route import RouteConfig, RoutePlanner
-    from training.mapset import MapSet
-    from training.prior import true_chart
-    from training.world import BoatWorld
+    from training.sim.mapset import MapSet
+    from training.sim.prior import true_chart
+    from training.sim.world import BoatWorld
 
     maps = MapSet.from_dir(lake_dir)
     w = BoatWorld(3, {"variant": "gp", "route": {"enabled": True}}, seed=0, maps=maps)

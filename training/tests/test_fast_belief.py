@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from companion.belief import BeliefConfig, GPBelief
-from training.fast_belief import FastGPBelief
+from training.sim.fast_belief import FastGPBelief
 
 
 @pytest.mark.parametrize("extrapolation, baseline", [(True, 0.0), (False, 0.0), (True, 1.0)])
@@ -35,7 +35,7 @@ def test_fast_path_equals_numpy_reference_on_random_trajectories(extrapolation, 
 def test_serial_and_parallel_kernels_give_the_same_belief(monkeypatch):
     """One thread (the default: no spin-waiting beside another process) and the
     parallel kernels compute the same numbers."""
-    from training import fast_belief
+    from training.sim import fast_belief
 
     cfg = BeliefConfig()
     n = 12
@@ -56,7 +56,7 @@ def test_serial_and_parallel_kernels_give_the_same_belief(monkeypatch):
 
 
 def test_thread_count_comes_from_the_environment_and_bad_values_are_named(monkeypatch):
-    from training.fast_belief import numba_threads
+    from training.sim.fast_belief import numba_threads
 
     monkeypatch.delenv("ASV_NUMBA_THREADS", raising=False)
     assert numba_threads() == 1

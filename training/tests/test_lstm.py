@@ -3,7 +3,7 @@ import torch
 
 from companion.gradient_lstm import GradientLSTM
 from training.envs import make_vec_env
-from training.lstm import collect, fit, train_lstm
+from training.learn.lstm import collect, fit, train_lstm
 
 
 def test_numpy_runtime_equals_the_torch_lstm(lake_maps):

@@ -4,9 +4,9 @@ import pytest
 
 from companion.geo import LocalFrame
 from training.cli import main as cli
-from training.maps import TEST_SEED_BASE, DepthMap, MapFormatError, generate_lake, load_map, map_seeds
-from training.mapset import MapSet, TaskConfig
-from training.survey import SurveyError, import_survey
+from training.sim.maps import TEST_SEED_BASE, DepthMap, MapFormatError, generate_lake, load_map, map_seeds
+from training.sim.mapset import MapSet, TaskConfig
+from training.sim.survey import SurveyError, import_survey
 
 
 def test_generator_is_deterministic_and_seeds_are_disjoint():
@@ -73,7 +73,7 @@ def test_geodesic_is_the_path_length_through_safe_water(strip_maps):
 def test_geodesic_goes_around_a_wall():
     from scipy.sparse.csgraph import dijkstra
 
-    from training.mapset import _grid_graph
+    from training.sim.mapset import _grid_graph
 
     res = 0.1
     depth = np.full((200, 300), 1.5, dtype=np.float32)  # 30 x 20 m pond
@@ -148,7 +148,7 @@ def test_local_frame_round_trip_and_scale():
 
 
 def _build_after(barrier, directory, out):
-    from training.mapset import MapSet
+    from training.sim.mapset import MapSet
 
     barrier.wait()
     try:
@@ -162,7 +162,7 @@ def test_parallel_runs_fill_one_geodesic_cache_without_tripping_each_other(tmp_p
     import multiprocessing as mp
     import shutil
 
-    from training.mapset import MapSet
+    from training.sim.mapset import MapSet
 
     d = tmp_path / "maps"
     shutil.copytree(lake_dir, d, ignore=shutil.ignore_patterns(".cache"))
@@ -180,7 +180,7 @@ def test_parallel_runs_fill_one_geodesic_cache_without_tripping_each_other(tmp_p
 
 
 def test_bilinear_lookup_kernel_equals_the_numpy_reference():
-    from training.mapset import bilinear_stack, bilinear_stack_numpy
+    from training.sim.mapset import bilinear_stack, bilinear_stack_numpy
 
     rng = np.random.default_rng(2)
     grids = rng.uniform(-1, 5, (5, 30, 40)).astype(np.float32)

@@ -1,6 +1,6 @@
 import numpy as np
 
-from training.mixer import CASES_PATH, MixerConfig, load_cases, make_cases, mix, parse_number, thrust_to_pwm
+from training.sim.mixer import CASES_PATH, MixerConfig, load_cases, make_cases, mix, parse_number, thrust_to_pwm
 
 
 def test_shared_case_table_is_current():
@@ -47,7 +47,7 @@ def test_deadband_jumps_past_the_escs_dead_zone():
 
 
 def test_esc_reading_inverts_the_pwm_mapping():
-    from training.mixer import pwm_to_thrust
+    from training.sim.mixer import pwm_to_thrust
 
     f = np.linspace(-1, 1, 201)
     np.testing.assert_allclose(pwm_to_thrust(thrust_to_pwm(f)), f, atol=1e-12)

@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 from training.envs import make_vec_env
-from training.export import export_onnx, load_model, max_abs_difference
-from training.saclag import SACLag
+from training.learn.export import export_onnx, load_model, max_abs_difference
+from training.learn.saclag import SACLag
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from training.cli import main as cli
-from training.train import TrainConfig
+from training.learn.train import TrainConfig
 
 
 def write_config(tmp_path, lake_dir, total=600):
@@ -81,7 +81,7 @@ def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir
 def test_keep_snapshot_keeps_the_best_n_and_the_earlier_of_equals(tmp_path):
     from stable_baselines3 import SAC
 
-    from training.train import keep_snapshot, snapshot_path
+    from training.learn.train import keep_snapshot, snapshot_path
 
     model = SAC("MlpPolicy", "Pendulum-v1", buffer_size=100, learning_starts=10, batch_size=8, policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")
     top = []
@@ -98,7 +98,7 @@ def test_keep_snapshot_keeps_the_best_n_and_the_earlier_of_equals(tmp_path):
 def test_a_checkpoint_stopped_mid_write_leaves_the_previous_one_whole(tmp_path, monkeypatch):
     from stable_baselines3 import SAC
 
-    from training.train import complete_checkpoint, save_checkpoint
+    from training.learn.train import complete_checkpoint, save_checkpoint
 
     model = SAC("MlpPolicy", "Pendulum-v1", buffer_size=200, learning_starts=10, batch_size=8, policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")
     model.learn(20)
@@ -145,14 +145,14 @@ def test_ppo_trains_exports_and_resumes(tmp_path, lake_dir):
     res = json.loads((run / "eval_test.json").read_text())
     assert res["onnx_max_abs_difference"] <= 1e-5  # the ONNX acts as SB3's PPO predict does
     assert not (run / "checkpoints" / "last_replay_buffer.pkl").exists()
-    from training.export import load_model
+    from training.learn.export import load_model
 
     assert load_model(run / "final_model.zip").policy_kwargs["log_std_init"] == -1.5
     assert cli(["train", "--resume", str(run), "--total-timesteps", "512"]) == 0
     assert (run / "checkpoints" / "last_step.txt").read_text().strip() == "512"
     with open(run / "eval.csv") as f:
         assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [128, 256, 384, 512]
-    from training.report import load_runs
+    from training.analysis.report import load_runs
 
     assert [r["key"] for r in load_runs(tmp_path / "runs")] == ["ppo-gp-smoke-net32"]  # never a seed of SAC's gp row
     bad = dict(cfg, init_model=str(run / "final_model.zip"))
@@ -223,7 +223,7 @@ def test_sweep_runs_on_a_ray_instance(tmp_path, lake_dir):
 def test_report_counts_runs_of_one_seed_once_the_newest(tmp_path):
     import yaml
 
-    from training.report import load_runs, one_per_seed, tables_markdown
+    from training.analysis.report import load_runs, one_per_seed, tables_markdown
 
     for name, variant, seed, sr in (("gp__paper__0__20260101-100000", "gp", 0, 0.5), ("gp__paper__0__20260102-100000", "gp", 0, 0.7), ("gp__paper__1__20260101-120000", "gp", 1, 0.6)):
         d = tmp_path / name
@@ -240,7 +240,7 @@ def test_report_counts_runs_of_one_seed_once_the_newest(tmp_path):
 def test_report_reads_several_run_directories_and_each_run_once(tmp_path):
     import yaml
 
-    from training.report import write_report
+    from training.analysis.report import write_report
 
     metrics = {"efficiency_score": 0.1, "depth_break_rate": 0.1, "velocity_smoothness": 0.1, "heading_smoothness": 0.1, "episodes": 10}
 
@@ -267,7 +267,7 @@ def test_report_reads_several_run_directories_and_each_run_once(tmp_path):
 def test_report_keeps_other_network_sizes_in_their_own_rows(tmp_path):
     import yaml
 
-    from training.report import load_runs, tables_markdown
+    from training.analysis.report import load_runs, tables_markdown
 
     metrics = {"efficiency_score": 0.1, "depth_break_rate": 0.1, "velocity_smoothness": 0.1, "heading_smoothness": 0.1, "episodes": 10}
     for name, algo, arch, sr in (
@@ -296,7 +296,7 @@ def test_report_keeps_other_network_sizes_in_their_own_rows(tmp_path):
 def test_report_has_a_table_for_gp_ring_and_the_controllers(tmp_path):
     import yaml
 
-    from training.report import load_controllers, load_runs, tables_markdown
+    from training.analysis.report import load_controllers, load_runs, tables_markdown
 
     metrics = {"efficiency_score": 0.2, "depth_break_rate": 0.05, "velocity_smoothness": 0.1, "heading_smoothness": 0.2, "episodes": 10}
     d = tmp_path / "runs" / "gp_ring__paper__0__20260101-100000"
@@ -322,7 +322,7 @@ def test_report_has_a_table_for_gp_ring_and_the_controllers(tmp_path):
 def test_report_tables_success_by_detour_over_the_seeds_that_recorded_it(tmp_path):
     import yaml
 
-    from training.report import load_runs, tables_markdown
+    from training.analysis.report import load_runs, tables_markdown
 
     metrics = {"efficiency_score": 0.2, "depth_break_rate": 0.05, "velocity_smoothness": 0.1, "heading_smoothness": 0.2, "episodes": 100}
 
@@ -351,9 +351,9 @@ def test_policy_warmup_fills_the_buffer_with_the_policy_not_uniform_actions(lake
     import torch
     from stable_baselines3 import SAC
 
-    from training.config import WorldConfig
+    from training.sim.config import WorldConfig
     from training.envs import make_vec_env
-    from training.train import policy_warmup
+    from training.learn.train import policy_warmup
 
     env = make_vec_env(4, WorldConfig.from_any({"variant": "gp", "maps_dir": str(lake_dir), "max_steps": 50}), seed=0)
     kw = dict(learning_starts=1000, buffer_size=2000, batch_size=32, policy_kwargs={"net_arch": [16, 16]}, device="cpu", seed=0)
@@ -379,9 +379,9 @@ def test_transplant_starts_gp_ring_as_the_gp_network_it_came_from(lake_dir):
     from stable_baselines3 import SAC
 
     from companion.observation import ObservationConfig
-    from training.config import WorldConfig
+    from training.sim.config import WorldConfig
     from training.envs import make_vec_env
-    from training.train import input_index, transplant
+    from training.learn.train import input_index, transplant
 
     src_obs, dst_obs = ObservationConfig(variant="gp"), ObservationConfig(variant="gp_ring")
     idx = input_index(src_obs, dst_obs)
@@ -428,7 +428,7 @@ def test_train_from_a_model_of_another_variant(tmp_path, lake_dir):
 
 
 def test_learning_curves_are_grouped_by_table(tmp_path):
-    from training.report import curve_groups, plot_curves
+    from training.analysis.report import curve_groups, plot_curves
 
     keys = ["gp", "gp-net128", "privileged-net128", "saclag-net128", "gp_plain-net128", "gp_extrap", "gp-asym-net128", "ppo-gp", "no_gp"]
     assert curve_groups(keys) == [
@@ -445,10 +445,11 @@ def test_learning_curves_are_grouped_by_table(tmp_path):
 
 def test_every_committed_config_loads_and_builds_its_observation():
     """A typo in a committed config (an unknown key, a bad stack) fails here, not an hour into a run."""
-    from training.config import WorldConfig
-    from training.train import TrainConfig, _world_observation_config
+    from training.sim.config import WorldConfig
+    from training.learn.train import TrainConfig, _world_observation_config
 
-    paths = sorted((Path(__file__).resolve().parents[1] / "training" / "configs").glob("*.yaml"))
+    configs = Path(__file__).resolve().parents[1] / "training" / "configs"
+    paths = sorted(configs.glob("*.yaml")) + sorted((configs / "experiments").glob("*.yaml"))
     assert len(paths) >= 10
     sizes = {}
     for p in paths:
@@ -459,7 +460,7 @@ def test_every_committed_config_loads_and_builds_its_observation():
 
 
 def test_a_resume_sets_aside_what_came_after_the_checkpoint(tmp_path):
-    from training.train import set_aside_after_checkpoint
+    from training.learn.train import set_aside_after_checkpoint
 
     rows = "timesteps,wall_s,success_rate\n100,10.0,0.1\n200,20.0,0.2\n300,30.0,0.5\n"
     (tmp_path / "eval.csv").write_text(rows)
@@ -486,7 +487,7 @@ def test_trajectory_plot_shows_the_belief_only_where_the_variant_has_one(tmp_pat
     sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "companion" / "tests"))
     from policy_factory import make_policy  # a small ONNX policy without torch
 
-    from training.report import plot_trajectories
+    from training.analysis.report import plot_trajectories
 
     png = plot_trajectories(make_policy(tmp_path / "p.onnx", variant=variant), str(lake_dir), tmp_path / "t.png", boats=2)
     h, w = matplotlib.image.imread(png).shape[:2]
@@ -496,7 +497,7 @@ def test_trajectory_plot_shows_the_belief_only_where_the_variant_has_one(tmp_pat
 def test_report_runs_table_sets_the_best_held_out_evaluation_beside_the_test(tmp_path):
     import yaml
 
-    from training.report import load_runs, runs_markdown
+    from training.analysis.report import load_runs, runs_markdown
 
     metrics = {"efficiency_score": 0.2, "depth_break_rate": 0.05, "velocity_smoothness": 0.1, "heading_smoothness": 0.2, "episodes": 100}
     # (run, held-out success per evaluation at 100 k, 200 k, 300 k, 400 k, test success)
@@ -528,7 +529,7 @@ def test_report_gap_counts_a_re_scored_run_only_where_it_tested_the_best_held_ou
     chose another does not (its test says nothing of the best's flattery)."""
     import yaml
 
-    from training.report import load_runs, runs_markdown
+    from training.analysis.report import load_runs, runs_markdown
 
     for name, curve, test, chosen in (
         ("gp__paper__0__20260101-100000", [0.1, 0.6, 0.4, 0.6], 0.5, None),  # best_model.zip: best 60, test 50, 2nd half 50
@@ -585,7 +586,7 @@ def test_a_success_floor_keeps_a_timid_snapshot_from_winning():
 def test_report_names_the_snapshot_the_run_kept_by_its_best_by(tmp_path):
     import yaml
 
-    from training.report import load_runs, runs_markdown
+    from training.analysis.report import load_runs, runs_markdown
 
     d = tmp_path / "gp__safe__0__20260101-100000"
     d.mkdir()
@@ -600,3 +601,12 @@ def test_report_names_the_snapshot_the_run_kept_by_its_best_by(tmp_path):
     md = runs_markdown(load_runs(tmp_path))
     assert "| `gp__safe__0__20260101-100000` | gp-safe | 200,000 | 2 | 60.0 % | 60.0 % (0.2 M) | 60.0 % | 30.0 % |" in md.splitlines()
 
+
+
+def test_sweep_finds_a_config_by_name_at_the_top_or_among_the_experiments():
+    from training.learn.sweep import CONFIG_DIR, resolve_config
+
+    assert resolve_config("gp") == CONFIG_DIR / "gp.yaml"
+    assert resolve_config("gp_net128") == CONFIG_DIR / "experiments" / "gp_net128.yaml"
+    with pytest.raises(FileNotFoundError, match="configs/experiments"):
+        resolve_config("gp_nonsense")

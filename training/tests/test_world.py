@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from training.world import DEPTH_BREAK, LEFT_MAP, RUNNING, SUCCESS, TIMEOUT, BoatWorld, r_depth
+from training.sim.world import DEPTH_BREAK, LEFT_MAP, RUNNING, SUCCESS, TIMEOUT, BoatWorld, r_depth
 
 
 def test_r_depth_each_branch():
@@ -211,8 +211,8 @@ def test_gnss_heading_observes_the_course_over_ground_like_the_pilot(strip_maps)
 @pytest.mark.parametrize("yaw_cmd", [0.25, 0.5, 1.0, -0.5])
 def test_dead_reckoned_turn_rate_matches_the_dynamics_turning_in_place(yaw_cmd):
     from companion.pilot import dead_reckoned_yaw_rate
-    from training.dynamics import BoatParams, BoatState, substep, thrust_newtons
-    from training.mixer import MixerConfig, mix
+    from training.sim.dynamics import BoatParams, BoatState, substep, thrust_newtons
+    from training.sim.mixer import MixerConfig, mix
 
     p, s = BoatParams(), BoatState(1)
     left, right = mix(np.array([0.0]), np.array([yaw_cmd]), MixerConfig())
@@ -334,7 +334,7 @@ def test_gnss_noise_moves_what_the_boat_knows_of_its_position_not_where_it_is(st
 
 
 def test_named_randomizations_and_exclusive_heading_models():
-    from training.config import DEPLOYMENT_RANDOMIZATION, WorldConfig
+    from training.sim.config import DEPLOYMENT_RANDOMIZATION, WorldConfig
 
     d = WorldConfig.from_any({"randomization": "deployment"}).randomization
     assert d == DEPLOYMENT_RANDOMIZATION and d.compass and not d.gnss_heading

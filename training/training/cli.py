@@ -21,7 +21,7 @@ def _write_json(path: str | None, data: dict) -> None:
 
 
 def cmd_generate_maps(a) -> int:
-    from .maps import LakeConfig, generate_maps
+    from .sim.maps import LakeConfig, generate_maps
 
     cfg = LakeConfig(depth_limit_m=a.depth_limit)
     out = Path(a.out)
@@ -33,7 +33,7 @@ def cmd_generate_maps(a) -> int:
 
 
 def cmd_bench(a) -> int:
-    from .bench import run_bench, run_sac_bench
+    from .analysis.bench import run_bench, run_sac_bench
 
     if a.sac:
         _write_json(a.json, run_sac_bench())
@@ -48,8 +48,8 @@ def cmd_bench(a) -> int:
 
 
 def cmd_difficulty(a) -> int:
-    from .difficulty import difficulty_report
-    from .mapset import MapSet
+    from .analysis.difficulty import difficulty_report
+    from .sim.mapset import MapSet
 
     maps = MapSet.from_dir(a.maps, progress=True)
     res = difficulty_report(maps, episodes=a.episodes, seed=a.seed, progress=True)
@@ -59,7 +59,7 @@ def cmd_difficulty(a) -> int:
 
 
 def cmd_mixer_cases(a) -> int:
-    from .mixer import CASES_PATH, write_cases
+    from .sim.mixer import CASES_PATH, write_cases
 
     path = write_cases(Path(a.out) if a.out else CASES_PATH)
     print(f"wrote {path}")
@@ -67,7 +67,7 @@ def cmd_mixer_cases(a) -> int:
 
 
 def cmd_gp_vs_exact(a) -> int:
-    from .gp_compare import compare_with_exact_gp
+    from .analysis.gp_compare import compare_with_exact_gp
 
     res = compare_with_exact_gp(a.maps, trajectories=a.trajectories, seed=a.seed, plot=a.plot)
     _write_json(a.json, res)
@@ -104,7 +104,7 @@ def _belief_settings(specs: list[str] | None) -> dict[str, dict]:
 
 
 def cmd_probe_error(a) -> int:
-    from .probe_error import probe_errors
+    from .analysis.probe_error import probe_errors
 
     try:
         res = probe_errors(
@@ -119,7 +119,7 @@ def cmd_probe_error(a) -> int:
 
 
 def cmd_break_anatomy(a) -> int:
-    from .break_anatomy import break_anatomy
+    from .analysis.break_anatomy import break_anatomy
 
     try:
         res = break_anatomy(a.policy, a.maps, boats=a.boats, steps=a.steps, seed=a.seed, margin_m=a.margin, config_overrides=_world_overrides(a))
@@ -131,7 +131,7 @@ def cmd_break_anatomy(a) -> int:
 
 
 def cmd_demo(a) -> int:
-    from .demo import run_demo
+    from .analysis.demo import run_demo
 
     res = run_demo(a.maps, out_dir=a.out, boats=a.boats, seed=a.seed)
     _write_json(None, res)
@@ -139,8 +139,8 @@ def cmd_demo(a) -> int:
 
 
 def cmd_import_survey(a) -> int:
-    from .maps import plot_map
-    from .survey import import_survey
+    from .sim.maps import plot_map
+    from .sim.survey import import_survey
 
     dmap = import_survey(a.csv, resolution_m=a.resolution, margin_m=a.margin, max_gap_m=a.max_gap)
     dmap.save(a.out)
@@ -152,9 +152,15 @@ def cmd_import_survey(a) -> int:
 
 
 def cmd_train(a) -> int:
-    from .train import train_from_cli
+    from .analysis.report import finalize
+    from .learn.runconfig import TrainConfig
+    from .learn.train import train_from_cli
 
     run_dir = train_from_cli(a.config, a.resume, a.seed, a.total_timesteps, ["python", "-m", "training", *sys.argv[1:]], init_model=a.init_model)
+    cfg = TrainConfig.load(run_dir / "config.yaml")
+    if cfg.test_episodes > 0:  # the run's report: best vs final re-scored, policy.onnx, the unseen lakes
+        res = finalize(run_dir, maps_dir=cfg.test_maps_dir, episodes=cfg.test_episodes, seed=0)
+        print(f"unseen maps: success {res['success_rate']:.3f}, depth breaks {res['depth_break_rate']:.3f} -> {run_dir / 'eval_test.json'}")
     print(f"run directory: {run_dir}")
     return 0
 
@@ -164,7 +170,7 @@ def _world_overrides(a) -> dict:
     (ValueError on a malformed one)."""
     import yaml
 
-    from .evaluate import merge_config
+    from .analysis.evaluate import merge_config
 
     overrides = {"randomization": a.randomization} if a.randomization else {}
     for item in a.set:
@@ -180,7 +186,7 @@ def _world_overrides(a) -> dict:
 
 
 def cmd_evaluate(a) -> int:
-    from .evaluate import evaluate, write_episodes_csv
+    from .analysis.evaluate import evaluate, write_episodes_csv
 
     if a.max_steps is not None and a.max_steps < 1:
         print(f"--max-steps: must be >= 1, got {a.max_steps}", file=sys.stderr)
@@ -192,7 +198,7 @@ def cmd_evaluate(a) -> int:
 
             from companion.escape import MISSION_DEFAULT
 
-            from .evaluate import merge_config
+            from .analysis.evaluate import merge_config
 
             overrides = merge_config({"escape": dataclasses.asdict(MISSION_DEFAULT)}, overrides)
         if a.max_steps is not None:
@@ -210,7 +216,7 @@ def cmd_evaluate(a) -> int:
 
 
 def cmd_export(a) -> int:
-    from .export import export_onnx, max_abs_difference
+    from .learn.export import export_onnx, max_abs_difference
 
     out = export_onnx(a.model, a.out)
     diff = max_abs_difference(a.model, out)
@@ -219,7 +225,7 @@ def cmd_export(a) -> int:
 
 
 def cmd_compare(a) -> int:
-    from .compare import compare, markdown, write_json
+    from .analysis.compare import compare, markdown, write_json
 
     try:
         rows = compare(a.evaluations)
@@ -240,7 +246,7 @@ def cmd_compare(a) -> int:
 def cmd_ensemble(a) -> int:
     from companion.policy import OnnxPolicy
 
-    from .ensemble import ensemble_onnx
+    from .learn.ensemble import ensemble_onnx
 
     try:
         out = ensemble_onnx(a.policies, a.out)
@@ -253,7 +259,7 @@ def cmd_ensemble(a) -> int:
 
 
 def cmd_distill(a) -> int:
-    from .distill import DistillConfig, distill
+    from .learn.distill import DistillConfig, distill
 
     try:
         cfg = DistillConfig(teacher=a.teacher, variant=a.variant, out=a.out, iterations=a.iterations, steps_per_iteration=a.steps,
@@ -267,7 +273,7 @@ def cmd_distill(a) -> int:
 
 
 def cmd_finalize(a) -> int:
-    from .report import finalize
+    from .analysis.report import finalize
 
     res = finalize(a.run, maps_dir=a.maps, episodes=a.episodes, seed=a.seed, rescore_episodes=a.rescore)
     _write_json(None, res)
@@ -275,7 +281,7 @@ def cmd_finalize(a) -> int:
 
 
 def cmd_report(a) -> int:
-    from .report import write_report
+    from .analysis.report import write_report
 
     path = write_report(a.runs, a.out)
     print(f"wrote {path}")
@@ -283,7 +289,7 @@ def cmd_report(a) -> int:
 
 
 def cmd_train_lstm(a) -> int:
-    from .lstm import train_lstm
+    from .learn.lstm import train_lstm
 
     res = train_lstm(a.maps, a.out, boats=a.boats, steps=a.steps, epochs=a.epochs, hidden=a.hidden, seed=a.seed)
     _write_json(None, res)
@@ -291,8 +297,8 @@ def cmd_train_lstm(a) -> int:
 
 
 def cmd_sweep(a) -> int:
-    from .report import write_report
-    from .sweep import jobs_for, run_local, run_ray
+    from .analysis.report import write_report
+    from .learn.sweep import jobs_for, run_local, run_ray
 
     jobs = jobs_for(a.configs.split(","), [int(x) for x in a.seeds.split(",")], a.total_timesteps)
     print(f"{len(jobs)} jobs: " + ", ".join(j.name for j in jobs))

@@ -14,25 +14,13 @@ torch) only when called.
 
 from __future__ import annotations
 
-from typing import Any
-
 import gymnasium as gym
 import numpy as np
 
-from .config import WorldConfig
-from .mapset import MapSet
-from .world import DEPTH_BREAK, OUTCOME_NAMES, SUCCESS, BoatWorld
-
-
-def observation_space(size: int) -> gym.spaces.Box:
-    return gym.spaces.Box(low=-np.inf, high=np.inf, shape=(size,), dtype=np.float32)
-
-
-ACTION_SPACE = gym.spaces.Box(low=-1.0, high=1.0, shape=(2,), dtype=np.float32)
-
-
-def episode_info(outcome: int) -> dict[str, Any]:
-    return {"is_success": outcome == SUCCESS, "depth_break": outcome == DEPTH_BREAK, "outcome": OUTCOME_NAMES[int(outcome)]}
+from .sim.config import WorldConfig
+from .sim.mapset import MapSet
+from .sim.spaces import ACTION_SPACE, episode_info, observation_space  # noqa: F401 (this module's names since the start)
+from .sim.world import BoatWorld
 
 
 class BoatEnv(gym.Env):
@@ -68,6 +56,6 @@ def make_env(config=None, seed: int | None = 0, maps: MapSet | None = None) -> B
 
 
 def make_vec_env(n_envs: int, config=None, seed: int | None = 0, maps: MapSet | None = None, emit_cost: bool = False, critic_features: bool = False):
-    from .vec_env import BoatVecEnv
+    from .learn.vec_env import BoatVecEnv
 
     return BoatVecEnv(n_envs, config, seed=seed, maps=maps, emit_cost=emit_cost, critic_features=critic_features)

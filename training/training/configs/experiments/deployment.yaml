@@ -1,0 +1,30 @@
+# The deployment policy (models/default.onnx): the gp variant with the deployment
+# randomization on (the compass, current, latency, SBES noise, dropouts and age,
+# thruster asymmetry: training/training/sim/config.py, DEPLOYMENT_RANDOMIZATION).
+# Budget: 16 boats, 4 gradient steps per vectorized step (1 per 4 transitions):
+# ~60 gradient steps/s on a 2-core CPU -> 2 M transitions in about 2 hours.
+name: deployment
+seed: 0
+total_timesteps: 2000000
+n_envs: 16
+world:
+  variant: gp
+  randomization: deployment
+  maps_dir: data/maps/train
+sac:
+  learning_rate: 0.0003
+  buffer_size: 1000000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 4
+  learning_starts: 10000
+  ent_coef: auto
+  net_arch: [256, 256]
+eval_maps_dir: data/maps/val
+eval_every_steps: 50000
+eval_episodes: 200
+checkpoint_every_steps: 250000
+test_maps_dir: data/maps/test
+test_episodes: 1000

@@ -1,0 +1,29 @@
+# gp_net128 with an asymmetric actor-critic (training.learn.asymmetric): the critics also
+# see the geodesic distance to the target, its slopes, true depths around the boat and
+# the true velocities; the actor (the exported ONNX) sees only the gp observation.
+name: asym
+seed: 0
+total_timesteps: 2000000
+n_envs: 16
+world:
+  variant: gp
+  maps_dir: data/maps/train
+sac:
+  learning_rate: 0.0003
+  buffer_size: 1000000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 4
+  learning_starts: 10000
+  ent_coef: auto
+  net_arch: [128, 128]
+eval_maps_dir: data/maps/val
+eval_every_steps: 50000
+eval_episodes: 200
+checkpoint_every_steps: 250000
+test_maps_dir: data/maps/test
+test_episodes: 1000
+torch_threads: 1
+critic_features: true
