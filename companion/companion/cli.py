@@ -94,7 +94,8 @@ def cmd_bench(a) -> int:
 
     from .offline import bench
 
-    res = bench(a.policy, samples=a.samples, prior=a.prior)
+    period = a.period_ms if a.period_ms is not None else (20.0 if a.prior else 0.0)
+    res = bench(a.policy, samples=a.samples, prior=a.prior, period_ms=period)
     text = json.dumps(res, indent=2)
     print(text)
     if a.json:
@@ -261,6 +262,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--samples", type=int_at_least(100), default=3000, help="samples to time (the first 50 warm up; at least 100)")
     b.add_argument("--json", type=writable_output)
     b.add_argument("--prior", type=existing_file, help="a map of the 50 x 50 m bench area: time the route planner too")
+    b.add_argument("--period-ms", type=number(lo=0, hi=1000), help="start a sample every this many ms, as the boat does (every 200): the route's plans run in the time between (default 20 with --prior, else 0: back to back)")
     b.set_defaults(func=cmd_bench)
     lk = sub.add_parser("lake", help="lake memory: merge earlier missions' survey maps of one lake into one prior map, or show one")
     lk.add_argument("action", choices=["merge", "show"])

@@ -38,7 +38,7 @@ def replay(run_dir: str | Path, policy: str | Path | None = None) -> dict:
         p = load_prior_map(run_dir / st["prior_map"])
         prior, prior_conf = (p.depth, p.resolution_m), p.confidence
     escape = EscapeConfig(**st["escape"]) if st.get("escape") else None  # runs logged before 2026-12-17 had none
-    route = RouteConfig(**st["route"]) if st.get("route") else None  # runs logged before routes had none
+    route = RouteConfig(**{"plan_delay": 0, **st["route"]}) if st.get("route") else None  # runs logged before routes had none; before plan_delay, plans were used at once
     pilot = Pilot(pol, BeliefConfig(**st["belief"]), tuple(st["area_m"]), st["depth_limit_m"], tuple(st["target_xy"]), prior, escape, route, prior_conf)
     rows = read_samples(run_dir)
     if not rows:
@@ -174,10 +174,12 @@ def _survey_png(out: Path, belief: GPBelief, st: dict) -> str | None:
     return str(png)
 
 
-def bench(policy: str | Path, samples: int = 3000, belief_cfg: BeliefConfig | None = None, seed: int = 0, prior: str | Path | None = None) -> dict:
+def bench(policy: str | Path, samples: int = 3000, belief_cfg: BeliefConfig | None = None, seed: int = 0, prior: str | Path | None = None, period_ms: float = 0.0) -> dict:
     """Per-sample compute (belief + observation + ONNX) on a synthetic survey track;
-    with ``prior`` (a map of the 50 x 50 m area) the route planner too (``mean_ms``
-    then shows its cost amortised over the samples between plans)."""
+    with ``prior`` (a map of the 50 x 50 m area) the route planner too. ``period_ms``:
+    a sample starts every this many ms (the boat's is 200), so the route's plans run in
+    their worker thread between samples as they do on the boat; 0: back to back (a plan
+    not done by the sample that uses it is waited for, and that wait is counted)."""
     pol = OnnxPolicy(policy)
     prior_depth = prior_conf = route = None
     if prior is not None:
@@ -193,7 +195,10 @@ def bench(policy: str | Path, samples: int = 3000, belief_cfg: BeliefConfig | No
         t0 = time.perf_counter()
         step = pilot.step(k * 200_000, xy, 0.8, (math.degrees(-a) % 360), reading)
         pilot.commit(step.action)
-        times.append((time.perf_counter() - t0) * 1e3)
+        t1 = time.perf_counter()
+        times.append((t1 - t0) * 1e3)
+        if period_ms > 0:
+            time.sleep(max(period_ms * 1e-3 - (t1 - t0), 0.0))
     t = np.array(times[50:])  # after warm-up
     return {
         "samples": samples,
@@ -201,5 +206,7 @@ def bench(policy: str | Path, samples: int = 3000, belief_cfg: BeliefConfig | No
         "obs_size": pol.obs_size,
         "per_sample_ms": {"p50": round(float(np.percentile(t, 50)), 4), "p99": round(float(np.percentile(t, 99)), 4), "max": round(float(t.max()), 4), "mean": round(float(t.mean()), 4)},
         "route": prior is not None,
+        "plans": pilot.route.plans if pilot.route is not None else 0,
+        "period_ms": period_ms,
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1),
     }

@@ -157,7 +157,7 @@ class Pilot:
         self.escape = StuckEscape(escape, 1) if escape is not None and escape.enabled else None
         self.route = None
         if route is not None and route.enabled and prior_depth is not None:
-            self.route = RoutePlanner(route, 1, shape, cs, depth_limit_m)
+            self.route = RoutePlanner(route, 1, shape, cs, depth_limit_m, background=True)
             self.route.set_chart(slice(None), *chart_on_grid(prior_depth[0], prior_depth[1], prior_confidence, shape, cs))
         self.first_us: int | None = None  # the first sample's time (the escape's clock)
         self.heading = 0.0  # unknown until the boat first moves
@@ -249,6 +249,8 @@ class Pilot:
         obs = (self.frames.reset(frame) if self.prev is None else self.frames.push(frame))[0]
         self.prev = (time_us, speed_mps, self.heading, yaw_rate)
         action = np.clip(self.policy(obs[None])[0], -1.0, 1.0) if np.isfinite(obs).all() else np.zeros(2)
+        if self.route is not None:
+            self.route.start_plans()  # a plan this sample made runs in the background until it is used
         return PilotStep(obs, action, self.heading, source, escaping, started, routing, waypoint)
 
     def commit(self, action: np.ndarray) -> None:

@@ -50,8 +50,14 @@ class RouteConfig:
     """Plan at all (the companion turns it on for a mission with a prior map)."""
     replan_every: int = 10
     """Samples between plans (2 s at 5 Hz: the boat moves ~2 m). A plan (the cell costs and
-    one Dijkstra) costs ~1.5-2 ms on one boat's 50 x 50 grid, ~0.2 ms a sample amortised;
-    every sample walks ``lookahead_cells`` steps down it from the boat's cell."""
+    one Dijkstra) costs ~1.5-4 ms on one boat's 50 x 50 grid; every sample walks
+    ``lookahead_cells`` steps down the last plan from the boat's cell."""
+    plan_delay: int = 1
+    """Samples between a plan's inputs (the belief and hazards after sample k) and its first
+    use (sample k + plan_delay). With 1 the companion plans in a background thread while the
+    boat waits for its next sample (200 ms), so no sample pays for a plan; the simulator
+    plans at once and holds the result back as long, so both fly the same route. 0: plan and
+    use at the same sample (runs logged before 2026-12-18)."""
     lookahead_cells: int = 14
     """The waypoint: this many cell steps down the cost to go."""
     straight_factor: float = 1.08
@@ -83,6 +89,8 @@ class RouteConfig:
         problems = []
         if self.replan_every < 1 or self.lookahead_cells < 1:
             problems.append("replan_every and lookahead_cells must be >= 1")
+        if not 0 <= self.plan_delay < self.replan_every:
+            problems.append("plan_delay must be >= 0 and below replan_every (one plan in flight at a time)")
         if not 0 <= self.band_low < self.band_high <= 1:
             problems.append("need 0 <= band_low < band_high <= 1")
         if not self.straight_factor >= 1:
@@ -114,10 +122,28 @@ def chart_on_grid(depth: np.ndarray, resolution_m: float, confidence: np.ndarray
     return cells, c.reshape(h, k, w, k).mean(axis=(1, 3))
 
 
+class _Job:
+    """A plan for the worker thread: made there once started, here if it never was."""
+
+    def __init__(self, fn, args):
+        self.fn, self.args, self.future = fn, args, None
+
+    def start(self, pool) -> None:
+        if self.future is None:
+            self.future = pool.submit(self.fn, *self.args)
+            self.fn.__self__.worker_plans += 1
+
+    def result(self):
+        return self.future.result() if self.future is not None else self.fn(*self.args)
+
+
 class RoutePlanner:
     """Waypoints for N boats on grids of ``shape`` cells of ``cell_m``."""
 
-    def __init__(self, cfg: RouteConfig, n: int, shape: tuple[int, int], cell_m: float, depth_limit_m: float):
+    def __init__(self, cfg: RouteConfig, n: int, shape: tuple[int, int], cell_m: float, depth_limit_m: float, background: bool = False):
+        """``background`` (one boat, ``cfg.plan_delay`` >= 1): plans run in a worker thread
+        and are collected ``plan_delay`` samples later -- the same numbers at the same
+        samples as planning at once, off the sample's path."""
         from scipy.sparse import csr_matrix
 
         self.cfg, self.n, self.shape, self.cell_m, self.L = cfg, int(n), tuple(shape), float(cell_m), float(depth_limit_m)
@@ -131,6 +157,7 @@ class RoutePlanner:
         self.waypoint = np.full((self.n, 2), np.nan)
         self.route_m = np.full(self.n, np.nan)
         self.plans = 0
+        self.worker_plans = 0  # of them, made in the worker thread
         # The 8-connected grid's edges, built once: only their weights change per plan.
         ii, jj = np.meshgrid(np.arange(h), np.arange(w), indexing="ij")
         a_list, b_list, length = [], [], []
@@ -168,6 +195,18 @@ class RoutePlanner:
         # at each sample (lookahead_cells gathers), not for every cell at each plan.
         self._next = np.tile(np.arange(cells), (self.n, 1))
         self._known = np.zeros((self.n, cells))
+        # A plan made at sample k is used from sample k + plan_delay: per boat the sample it is
+        # due at (-1: none pending) and the plan itself (arrays, or a worker's Future).
+        self._pending_at = np.full(self.n, -1, dtype=np.int64)
+        self._pending: dict[int, object] = {}
+        self._worker = None
+        self._waiting: _Job | None = None
+        if background and self.cfg.plan_delay >= 1:
+            if self.n != 1:
+                raise ValueError("RoutePlanner: background planning is for one boat (the companion)")
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="route-plan")
 
     # -------------------------------------------------------------- charts
     def set_chart(self, boats: np.ndarray | slice, depth: np.ndarray, confidence: np.ndarray) -> None:
@@ -178,6 +217,9 @@ class RoutePlanner:
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         sel = slice(None) if mask is None else np.asarray(mask, dtype=bool)
+        for b in np.arange(self.n)[sel].tolist():  # a plan still in flight belongs to the old episode
+            self._collect(b)
+        self._pending_at[sel] = -1
         self.hazard[sel] = False
         self.cost_to_go[sel] = np.inf
         self.steps[sel] = 0
@@ -205,12 +247,15 @@ class RoutePlanner:
     def cell_costs(self, belief_mean: np.ndarray, belief_conf: np.ndarray, boats: np.ndarray | None = None, known_out: list | None = None) -> np.ndarray:
         """(len(boats), H, W) cost per cell from the chart merged with the belief (all boats if None);
         ``known_out`` gets the merged confidence appended."""
+        sel = np.arange(self.n) if boats is None else np.asarray(boats, dtype=np.int64)
+        return self._costs(sel, np.asarray(belief_mean, dtype=np.float64)[sel], np.asarray(belief_conf, dtype=np.float64)[sel], self.hazard[sel], known_out)
+
+    def _costs(self, sel: np.ndarray, mean: np.ndarray, belief_conf: np.ndarray, hazard: np.ndarray, known_out: list | None) -> np.ndarray:
+        """cell_costs on the inputs of the boats ``sel`` (already selected)."""
         from scipy import ndimage
 
         c = self.cfg
-        sel = np.arange(self.n) if boats is None else np.asarray(boats, dtype=np.int64)
-        mean = np.asarray(belief_mean, dtype=np.float64)[sel]
-        bc = np.clip(np.nan_to_num(np.asarray(belief_conf, dtype=np.float64)[sel]), 0.0, 1.0)
+        bc = np.clip(np.nan_to_num(belief_conf), 0.0, 1.0)
         chart_conf, chart_depth = self.chart_conf[sel], self.chart_depth[sel]
         conf = 1.0 - (1.0 - chart_conf) * (1.0 - bc)
         if known_out is not None:
@@ -222,7 +267,7 @@ class RoutePlanner:
         lo, hi = c.band_low * self.L, c.band_high * self.L
         outside = np.maximum(lo - depth, 0.0) + np.maximum(depth - hi, 0.0)
         cost = 1.0 + c.unknown_cost * (1.0 - conf) + c.band_cost * conf * outside
-        unsafe = ((conf >= c.known_confidence) & ((depth > self.L - c.unsafe_margin_m) | (depth < c.shallow_m))) | self.hazard[sel]
+        unsafe = ((conf >= c.known_confidence) & ((depth > self.L - c.unsafe_margin_m) | (depth < c.shallow_m))) | hazard
         cost = cost + c.unsafe_cost * unsafe
         if c.clearance_cost > 0 and c.clearance_m > 0:
             for k in range(len(sel)):
@@ -232,33 +277,84 @@ class RoutePlanner:
         return cost
 
     def plan(self, boats: np.ndarray, target_xy: np.ndarray, belief_mean: np.ndarray, belief_conf: np.ndarray) -> None:
-        """The cost to go of the boats selected (indices), one Dijkstra over their grids together."""
-        from scipy.sparse.csgraph import dijkstra
-
+        """Plan the boats selected (indices) on what is known now, one Dijkstra over their grids
+        together; each boat uses its plan from ``cfg.plan_delay`` of its samples on (at once with 0)."""
         boats = np.asarray(boats, dtype=np.int64)
         if boats.size == 0:
             return
+        inputs = (
+            np.asarray(target_xy, dtype=np.float64).reshape(self.n, 2)[boats],
+            np.asarray(belief_mean, dtype=np.float64)[boats],  # fancy indexing: copies, which the
+            np.asarray(belief_conf, dtype=np.float64)[boats],  # worker needs (the next sample
+            self.hazard[boats],  # updates the belief and the hazards while it runs)
+        )
+        if self.cfg.plan_delay == 0:
+            self._apply(boats, self._compute(boats, *inputs))
+            return
+        if self._worker is not None:  # started by start_plans() once the sample's own work is done
+            job = self._waiting = _Job(self._compute, (boats, *inputs))
+        else:
+            job = self._compute(boats, *inputs)
+        for k, b in enumerate(boats.tolist()):
+            self._pending[b] = (job, k)
+        self._pending_at[boats] = self.steps[boats] + self.cfg.plan_delay
+
+    def start_plans(self) -> None:
+        """Hand the plan this sample made to the worker thread (the pilot calls it after the
+        policy has acted, so the plan does not compete with the sample for the interpreter).
+        A plan never started is made when it is due."""
+        if self._waiting is not None:
+            self._waiting.start(self._worker)
+            self._waiting = None
+
+    def _compute(self, boats: np.ndarray, target_xy: np.ndarray, mean: np.ndarray, conf: np.ndarray, hazard: np.ndarray):
+        """The plan of ``boats`` from these inputs alone: per boat and cell the cost to go, the
+        next cell down it and how well the cell is known."""
+        from scipy.sparse.csgraph import dijkstra
+
         h, w = self.shape
         cells = h * w
         known: list = []
-        cost = self.cell_costs(belief_mean, belief_conf, boats, known).reshape(len(boats), cells)
+        cost = self._costs(boats, mean, conf, hazard, known).reshape(len(boats), cells)
         known = known[0].reshape(len(boats), cells)
         self._edge_w[boats] = self._edge_len[None, :] * 0.5 * (cost[:, self._edge_a] + cost[:, self._edge_b])
         self._graph.data[:] = self._edge_w.ravel()[self._perm]
-        t = np.asarray(target_xy, dtype=np.float64).reshape(self.n, 2)[boats]
-        ti = np.clip((t[:, 1] // self.cell_m).astype(np.int64), 0, h - 1)
-        tj = np.clip((t[:, 0] // self.cell_m).astype(np.int64), 0, w - 1)
+        ti = np.clip((target_xy[:, 1] // self.cell_m).astype(np.int64), 0, h - 1)
+        tj = np.clip((target_xy[:, 0] // self.cell_m).astype(np.int64), 0, w - 1)
         dist = dijkstra(self._graph, directed=True, indices=ti * w + tj + boats * cells, min_only=True)
         ctg = dist.reshape(self.n, cells)[boats]
-        self.cost_to_go[boats] = ctg.reshape(len(boats), h, w)
         # where each cell leads: its neighbour lowest in the cost to go, or itself at the bottom
         nb = self._nb
         around = ctg[:, nb]  # (boats, cells, 8)
         best = np.argmin(around, axis=2)
         lowest = around.min(axis=2)
-        self._next[boats] = np.where(lowest < ctg, nb[np.arange(cells)[None, :], best], np.arange(cells)[None, :])
-        self._known[boats] = known
+        nxt = np.where(lowest < ctg, nb[np.arange(cells)[None, :], best], np.arange(cells)[None, :])
+        return ctg, nxt, known
+
+    def _apply(self, boats: np.ndarray, plan, rows=slice(None)) -> None:
+        ctg, nxt, known = plan
+        self.cost_to_go[boats] = ctg[rows].reshape(-1, *self.shape)
+        self._next[boats] = nxt[rows]
+        self._known[boats] = known[rows]
         self.plans += 1
+
+    def _collect(self, b: int):
+        """Boat ``b``'s pending plan and its row in it (waiting for the worker if it is still on it), or None."""
+        entry = self._pending.pop(b, None)
+        if entry is None:
+            return None
+        job, k = entry
+        if job is self._waiting:
+            self._waiting = None
+        return (job.result() if isinstance(job, _Job) else job), k
+
+    def _use_due_plans(self) -> None:
+        """Plans whose sample has come are put to use before this sample walks its route."""
+        for b in np.flatnonzero(self._pending_at == self.steps).tolist():
+            got = self._collect(b)
+            if got is not None:
+                self._apply(np.array([b]), got[0], slice(got[1], got[1] + 1))
+            self._pending_at[b] = -1
 
     def _ahead(self, boats: np.ndarray, cell: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """From each boat's cell, ``lookahead_cells`` steps down its last plan: the cell reached,
@@ -302,6 +398,8 @@ class RoutePlanner:
         out = target_xy.copy()
         if not active.any():
             return out
+        if self.cfg.plan_delay:
+            self._use_due_plans()
         due = np.flatnonzero(active & (self.steps % self.cfg.replan_every == 0))
         self.plan(due, target_xy, belief_mean, belief_conf)
         self.steps[active] += 1
@@ -328,6 +426,8 @@ class RoutePlanner:
         x, y = float(xy[0, 0]), float(xy[0, 1])
         if not (self.has_chart[0] and math.isfinite(x) and math.isfinite(y)):
             return out
+        if self._pending_at[0] == self.steps[0]:
+            self._use_due_plans()
         if self.steps[0] % self.cfg.replan_every == 0:
             self.plan(np.zeros(1, dtype=np.int64), target_xy, belief_mean, belief_conf)
         self.steps[0] += 1

@@ -5,7 +5,7 @@ import pytest
 
 from companion.route import RouteConfig, RoutePlanner, chart_on_grid
 
-ON = RouteConfig(enabled=True)
+ON = RouteConfig(enabled=True, plan_delay=0)  # the geometry tests: a plan used at the sample it is made (the delay has its own tests)
 
 
 def wall_chart(gap_at_north: bool = True):
@@ -133,6 +133,56 @@ def test_over_water_nobody_measured_the_policy_sees_the_true_target():
     gated = planner(np.where(conf > 0, depth, np.nan), conf)
     assert np.allclose(gated.target(*args)[0], [40.0, 25.0])
     assert np.isfinite(gated.waypoint[0]).all()  # planned all the same (logged), just not shown
-    free = RoutePlanner(RouteConfig(enabled=True, min_known_ahead=0.0), 1, (50, 50), 1.0, 3.0)
+    free = RoutePlanner(RouteConfig(enabled=True, min_known_ahead=0.0, plan_delay=0), 1, (50, 50), 1.0, 3.0)
     free.set_chart(slice(None), np.where(conf > 0, depth, np.nan), conf)
     assert not np.allclose(free.target(*args)[0], [40.0, 25.0])
+
+
+def test_a_plan_is_used_from_the_sample_after_the_one_it_was_made_on():
+    """plan_delay 1: sample 0 shows the target (no plan yet), sample 1 the waypoint of the plan
+    made on sample 0's knowledge -- even though the wall moved in between."""
+    delayed = RoutePlanner(RouteConfig(enabled=True), 1, (50, 50), 1.0, 3.0)
+    at_once = planner(*wall_chart(True))
+    delayed.set_chart(slice(None), *wall_chart(True))
+    xy, tgt = np.array([[10.0, 25.0]]), np.array([[40.0, 25.0]])
+    mean, unknown = np.full((1, 50, 50), 1.5), np.zeros((1, 50, 50))
+    first = delayed.target(xy, tgt, mean, unknown)[0]
+    np.testing.assert_array_equal(first, tgt[0])  # nothing planned yet to use
+    north = at_once.target(xy, tgt, mean, unknown)[0]
+    assert north[1] > 25.0  # the gap is in the north
+    delayed.set_chart(slice(None), *wall_chart(False))  # what sample 1 knows: the gap in the south
+    second = delayed.target(xy, tgt, mean, unknown)[0]
+    np.testing.assert_array_equal(second, north)  # sample 0's plan
+    for _ in range(10):  # the next plan (sample 10, used from 11) is the southern way
+        shown = delayed.target(xy, tgt, mean, unknown)[0]
+    assert shown[1] < 25.0
+
+
+def test_planning_in_a_worker_thread_gives_the_waypoints_of_planning_at_once():
+    """The companion's background plans: the same waypoints at the same samples as the
+    simulator's, though the belief and the hazards change while the worker runs."""
+    runs = []
+    for background in (False, True):
+        p = RoutePlanner(RouteConfig(enabled=True, replan_every=3), 1, (50, 50), 1.0, 3.0, background=background)
+        p.set_chart(slice(None), *wall_chart(True))
+        mean, conf = np.full((1, 50, 50), 1.5), np.zeros((1, 50, 50))
+        shown = []
+        for k in range(40):
+            xy = np.array([[8.0 + 0.4 * k, 22.0 + 0.1 * k]])
+            shown.append(p.target(xy, np.array([[40.0, 25.0]]), mean, conf)[0].copy())
+            p.start_plans()  # as the pilot does once the policy has acted: the worker takes the plan
+            mean[0, :, 10 + k] = 5.0  # sample k+1 learns of deep water column by column (in place,
+            conf[0, :, 10 + k] = 1.0  # while a plan made on sample k may still be running)
+            if k % 7 == 0:
+                p.note_readings(xy, np.array([3.0]))  # a reading beyond the limit: a hazard
+        runs.append((np.array(shown), p.plans, p.worker_plans))
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    assert runs[0][1] == runs[1][1] >= 12 and runs[1][2] >= runs[1][1] and runs[0][2] == 0  # the worker made them all (and one still in flight)
+    assert len({tuple(s) for s in runs[0][0]}) > 3  # the waypoint moved: the test saw plans change
+
+
+def test_a_plan_delay_must_leave_one_plan_in_flight():
+    with pytest.raises(ValueError, match="plan_delay"):
+        RouteConfig(enabled=True, replan_every=2, plan_delay=2)
+    with pytest.raises(ValueError, match="one boat"):
+        RoutePlanner(RouteConfig(enabled=True), 2, (50, 50), 1.0, 3.0, background=True)
