@@ -431,7 +431,7 @@ def parse_route(raw: Any, problems: list[str], has_prior: bool) -> RouteConfig:
         problems.append("route: needs a prior_map to plan on")
     for k in sorted(set(raw) - names):
         problems.append(f"route.{k}: unknown field (known: {', '.join(sorted(names))})")
-    ints = {"replan_every", "lookahead_cells"}
+    ints = {"replan_every", "lookahead_cells", "plan_delay"}
     vals = {}
     for k in names & set(raw):
         v = _number(raw, k, "route.", problems, lo=0)

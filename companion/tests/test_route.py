@@ -186,3 +186,13 @@ def test_a_plan_delay_must_leave_one_plan_in_flight():
         RouteConfig(enabled=True, replan_every=2, plan_delay=2)
     with pytest.raises(ValueError, match="one boat"):
         RoutePlanner(RouteConfig(enabled=True), 2, (50, 50), 1.0, 3.0, background=True)
+
+
+def test_a_missions_route_mapping_sets_the_plan_delay_as_a_whole_number(tmp_path):
+    from companion.mission import parse_route
+
+    problems: list = []
+    cfg = parse_route({"plan_delay": 2, "replan_every": 5}, problems, has_prior=True)
+    assert problems == [] and cfg.plan_delay == 2 and isinstance(cfg.plan_delay, int)
+    parse_route({"plan_delay": 5, "replan_every": 5}, problems, has_prior=True)
+    assert any("plan_delay" in p for p in problems)
