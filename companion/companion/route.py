@@ -131,7 +131,6 @@ class _Job:
     def start(self, pool) -> None:
         if self.future is None:
             self.future = pool.submit(self.fn, *self.args)
-            self.fn.__self__.worker_plans += 1
 
     def result(self):
         return self.future.result() if self.future is not None else self.fn(*self.args)
@@ -306,6 +305,7 @@ class RoutePlanner:
         if self._waiting is not None:
             self._waiting.start(self._worker)
             self._waiting = None
+            self.worker_plans += 1
 
     def _compute(self, boats: np.ndarray, target_xy: np.ndarray, mean: np.ndarray, conf: np.ndarray, hazard: np.ndarray):
         """The plan of ``boats`` from these inputs alone: per boat and cell the cost to go, the
