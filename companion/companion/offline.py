@@ -187,7 +187,7 @@ def bench(policy: str | Path, samples: int = 3000, belief_cfg: BeliefConfig | No
         prior_depth, prior_conf, route = (p.depth, p.resolution_m), p.confidence, RouteConfig(enabled=True)
     pilot = Pilot(pol, belief_cfg or BeliefConfig(), (50.0, 50.0), 3.0, (40.0, 40.0), prior_depth, None, route, prior_conf)
     rng = np.random.default_rng(seed)
-    times = []
+    times, route_times = [], []
     for k in range(samples):
         a = 0.02 * k
         xy = (25 + 15 * math.cos(a), 25 + 15 * math.sin(a))
@@ -197,15 +197,19 @@ def bench(policy: str | Path, samples: int = 3000, belief_cfg: BeliefConfig | No
         pilot.commit(step.action)
         t1 = time.perf_counter()
         times.append((t1 - t0) * 1e3)
+        route_times.append(pilot.route_ms)
         if period_ms > 0:
             time.sleep(max(period_ms * 1e-3 - (t1 - t0), 0.0))
     t = np.array(times[50:])  # after warm-up
+    r = np.array(route_times[50:])
     return {
         "samples": samples,
         "policy": str(policy),
         "obs_size": pol.obs_size,
         "per_sample_ms": {"p50": round(float(np.percentile(t, 50)), 4), "p99": round(float(np.percentile(t, 99)), 4), "max": round(float(t.max()), 4), "mean": round(float(t.mean()), 4)},
         "route": prior is not None,
+        # the route planner's own share of each sample (its plans run in the worker thread, between samples, when period_ms > 0)
+        "route_ms": {"p50": round(float(np.percentile(r, 50)), 4), "p99": round(float(np.percentile(r, 99)), 4), "max": round(float(r.max()), 4)} if prior is not None else None,
         "plans": pilot.route.plans if pilot.route is not None else 0,
         "period_ms": period_ms,
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1),

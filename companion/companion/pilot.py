@@ -8,6 +8,7 @@ or measured is what flew.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -165,6 +166,7 @@ class Pilot:
         self.depth = depth_limit_m / 2  # until the first reading
         self.prev: tuple[int, float, float, float] | None = None  # time_us, speed, heading, yaw rate
         self.prev_action = np.zeros((1, 2))
+        self.route_ms = 0.0  # the last sample's time in the route planner (its walk down the plan, handing a plan to the worker)
 
     def seed_belief(self, depth: np.ndarray, resolution_m: float) -> None:
         """Start the belief's mean from a prior map (same frame and origin): the
@@ -180,8 +182,8 @@ class Pilot:
         d = np.full((h * k, w * k), np.nan, dtype=np.float64)
         src = np.where(np.asarray(depth, dtype=np.float64) > 0, depth, np.nan)[: h * k, : w * k]
         d[: src.shape[0], : src.shape[1]] = src
-        with np.errstate(invalid="ignore"):
-            cells = np.nanmean(d.reshape(h, k, w, k), axis=(1, 3)) if np.isfinite(d).any() else np.full((h, w), np.nan)
+        known = np.isfinite(d).reshape(h, k, w, k).sum(axis=(1, 3))  # (a mean of the known ones; nanmean warns on cells with none)
+        cells = np.where(known > 0, np.nan_to_num(d).reshape(h, k, w, k).sum(axis=(1, 3)) / np.maximum(known, 1), np.nan)
         b.mean[0] = np.where(np.isfinite(cells), cells, b.cfg.prior_mean_m).astype(np.float32)
 
     def step_on(self, inputs: PilotInputs) -> PilotStep:
@@ -219,6 +221,7 @@ class Pilot:
         here = np.array([xy], dtype=np.float64)
         target, escaping, started = self.target, False, False
         routing, waypoint = False, None
+        t_route = time.perf_counter()
         if self.route is not None and np.isfinite(here).all():
             if reading is not None and math.isfinite(reading[0]) and math.isfinite(reading[2]):
                 self.route.note_readings(np.array([reading[:2]]), np.array([reading[2]]))
@@ -227,6 +230,7 @@ class Pilot:
             routing = bool((target != self.target).any())
             if np.isfinite(self.route.waypoint[0]).all():
                 waypoint = (float(self.route.waypoint[0, 0]), float(self.route.waypoint[0, 1]))
+        self.route_ms = (time.perf_counter() - t_route) * 1e3
         if self.escape is not None and np.isfinite(here).all():  # without a position it waits
             if self.first_us is None:  # its clock starts at the first known position
                 self.first_us = int(time_us)
@@ -250,7 +254,9 @@ class Pilot:
         self.prev = (time_us, speed_mps, self.heading, yaw_rate)
         action = np.clip(self.policy(obs[None])[0], -1.0, 1.0) if np.isfinite(obs).all() else np.zeros(2)
         if self.route is not None:
+            t_start = time.perf_counter()
             self.route.start_plans()  # a plan this sample made runs in the background until it is used
+            self.route_ms += (time.perf_counter() - t_start) * 1e3
         return PilotStep(obs, action, self.heading, source, escaping, started, routing, waypoint)
 
     def commit(self, action: np.ndarray) -> None:

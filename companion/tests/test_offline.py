@@ -7,6 +7,20 @@ from companion.offline import bench
 def test_bench_times_the_real_pipeline(policy_file):
     r = bench(policy_file, samples=200)
     assert r["obs_size"] == 60 and 0 < r["per_sample_ms"]["p50"] <= r["per_sample_ms"]["p99"] and r["peak_rss_mb"] > 10
+    assert r["route"] is False and r["route_ms"] is None and r["plans"] == 0
+
+
+def test_bench_reports_the_route_planners_share_of_each_sample(policy_file, tmp_path):
+    import numpy as np
+
+    depth = np.full((50, 50), 1.5, dtype=np.float32)  # 50 x 50 m at 1 m, a deep basin in the middle
+    depth[18:32, 18:32] = 4.0
+    np.savez(tmp_path / "lake.npz", depth=depth, resolution_m=np.float64(1.0))
+    r = bench(policy_file, samples=150, prior=tmp_path / "lake.npz", period_ms=2)
+    assert r["route"] is True and r["plans"] >= 10  # one plan every 10 samples
+    share, whole = r["route_ms"], r["per_sample_ms"]
+    assert 0 < share["p50"] <= share["p99"] <= share["max"] <= whole["max"]
+    assert share["p50"] < whole["p50"]  # a part of the sample, not all of it
 
 
 def test_replay_and_survey_refuse_a_directory_that_is_not_a_run(tmp_path, capsys):
