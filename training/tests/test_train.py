@@ -59,8 +59,17 @@ def test_train_writes_model_config_logs_and_eval_then_resumes(tmp_path, lake_dir
     assert float(chosen["score"]) == max(float(r["score"]) for r in rescored)
     assert json.loads((run / "eval_test.json").read_text())["model"] == chosen["model"]
     assert (run / "selected_model.zip").read_bytes() == (run / chosen["model"]).read_bytes()
-    # Resume to a larger budget: continues from the checkpoint, appends to eval.csv.
+    # Resume to a larger budget: continues from the checkpoint, appends to eval.csv -- in the world
+    # the run began in, though a default changed since (as the belief's did): a length-scale no
+    # default has, written to the run's world as if it had been the default then.
+    wc = yaml.safe_load((run / "world_config.yaml").read_text())
+    wc["belief"]["lengthscale_m"] = 2.5
+    (run / "world_config.yaml").write_text(yaml.safe_dump(wc, sort_keys=False))
     assert cli(["train", "--resume", str(run), "--total-timesteps", "900"]) == 0
+    assert yaml.safe_load((run / "world_config.yaml").read_text())["belief"]["lengthscale_m"] == 2.5
+    from companion.policy import OnnxPolicy
+
+    assert OnnxPolicy(run / "policy.onnx").world_config["belief"]["lengthscale_m"] == 2.5  # finalize exported the resumed run's world
     with open(run / "eval.csv") as f:
         steps = [int(r["timesteps"]) for r in csv.DictReader(f)]
     assert steps == [300, 600, 900]

@@ -218,6 +218,12 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     torch.set_num_threads(cfg.torch_threads)
     world_cfg = WorldConfig.from_any(cfg.world)
     run_dir = Path(run_dir) if run_dir else Path(cfg.runs_dir) / run_name(cfg)
+    if resume and (run_dir / "world_config.yaml").exists():
+        # the world the run was trained in, every setting written out at its start: the config's
+        # world names only what it changed, and a default changed since must not change the run
+        from companion.policy import trained_world_config
+
+        world_cfg = WorldConfig.from_any(trained_world_config(yaml.safe_load((run_dir / "world_config.yaml").read_text()) or {}))
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
     (run_dir / "world_config.yaml").write_text(yaml.safe_dump(_plain(world_cfg.to_dict()), sort_keys=False))
