@@ -95,11 +95,20 @@ FS_SETTINGS := --baselines 0 \
 	--belief l1_ds1:lengthscale_m=1,extrapolation_step_m=1 --belief l1_ds3:lengthscale_m=1,extrapolation_step_m=3 \
 	--belief l1_p1_ds1:lengthscale_m=1,extrapolation_step_m=1,probe_m=1 --belief l1_p3_ds3:lengthscale_m=1,extrapolation_step_m=3,probe_m=3 \
 	--belief l1_cell0.5:lengthscale_m=1,cell_size_m=0.5 --belief l1_alpha0.9:lengthscale_m=1,extrapolation_confidence=0.9 \
-	--belief l1_base1:lengthscale_m=1,extrapolation_baseline_m=1 --belief l1_sigma0.05:lengthscale_m=1,sigma_sbes_m=0.05
+	--belief l1_base1:lengthscale_m=1,extrapolation_baseline_m=1 --belief l1_sigma0.05:lengthscale_m=1,sigma_sbes_m=0.05 \
+	--belief default:lengthscale_m=1,reference=mean,extrapolation_step_m=1.5,extrapolation_baseline_m=0.3
+# ... and under the shipped policy in its own (deployment) world on the unseen lakes, as flown and with 5 cm of GNSS noise
+FS_SHIPPED := --baselines 0 \
+	--belief l1_mean:lengthscale_m=1,reference=mean --belief l1_mean_base0.5:lengthscale_m=1,reference=mean,extrapolation_baseline_m=0.5 \
+	--belief l1_mean_ds1_base0.3:lengthscale_m=1,reference=mean,extrapolation_step_m=1,extrapolation_baseline_m=0.3 \
+	--belief default:lengthscale_m=1,reference=mean,extrapolation_step_m=1.5,extrapolation_baseline_m=0.3
 feature-study: setup $(MAPS)
 	$(PY) -m training probe-error --policy models/gp_seed0.onnx --maps data/maps/val --boats 100 --steps 400 $(FS_SETTINGS) --json $(FS_OUT)/policy_val.json
 	$(PY) -m training probe-error --policy models/gp_seed0.onnx --maps data/maps/val --boats 100 --steps 400 --driver weave $(FS_SETTINGS) --json $(FS_OUT)/weave_val.json
 	$(PY) tools/feature_table.py $(FS_OUT)/policy_val.json $(FS_OUT)/weave_val.json > $(FS_OUT)/table.md
+	$(PY) -m training probe-error --policy models/default.onnx --maps data/maps/test --boats 100 --steps 400 $(FS_SHIPPED) --json $(FS_OUT)/shipped_policy_test.json
+	$(PY) -m training probe-error --policy models/default.onnx --maps data/maps/test --boats 100 --steps 400 $(FS_SHIPPED) --set randomization.gnss_noise_m=0.05 --json $(FS_OUT)/shipped_policy_test_gnss5cm.json
+	$(PY) tools/feature_table.py $(FS_OUT)/shipped_policy_test.json $(FS_OUT)/shipped_policy_test_gnss5cm.json > $(FS_OUT)/table_shipped.md
 
 # The route planner's table (docs/training.md "Routes on a prior map"): the shipped policy on the
 # unseen lakes, deployment world, 80 s, 1,000 paired episodes per prior chart, then the paired comparison.

@@ -50,16 +50,20 @@ class BeliefConfig:
     """A reading updates only cells with kernel value k > delta (paper: 0.01)."""
     extrapolation: bool = True
     """Apply the gradient-based pseudo-observation ahead of the boat."""
-    extrapolation_step_m: float = 2.0
-    """Distance ahead of the boat of the pseudo-observation (paper's Delta s)."""
+    extrapolation_step_m: float = 1.5
+    """Distance ahead of the boat of the pseudo-observation (paper's Delta s; 2 m
+    until 2026-12-18 evening: 1.5 m with the 0.3 m baseline keeps the forward and
+    lateral features' correlation with the true slopes at or above 0.5 under the
+    shipped policy and under 5 cm GNSS noise, where 2 m and the one-step
+    baseline fell to 0.43 and 0.34; docs/training.md "The belief's features")."""
     extrapolation_confidence: float = 0.5
     """Confidence given to the pseudo-observation's cell (paper's alpha < 1)."""
     min_extrapolation_move_m: float = 0.05
     """No extrapolation when the boat moved less than this since its previous
     reading: the finite-difference slope would be dominated by sensor noise."""
-    extrapolation_baseline_m: float = 0.0
+    extrapolation_baseline_m: float = 0.3
     """0: the slope and direction of travel come from the previous reading (the
-    paper). More: from the newest of the last ``EXTRAPOLATION_HISTORY`` readings
+    paper; the default until 2026-12-18 evening). More: from the newest of the last ``EXTRAPOLATION_HISTORY`` readings
     at least this far away (no extrapolation while none is). Echosounder and
     GNSS noise enter the slope divided by the baseline: over one 0.2 s step at
     1 m/s (0.2 m) 2 cm of noise is a slope error of 0.14; over 1 m, of 0.03."""

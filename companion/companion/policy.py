@@ -18,11 +18,17 @@ class PolicyError(ValueError):
     pass
 
 
-LEGACY_WORLD_CONFIG = {"gradient_scale": 1.0, "gradient_reference": "reading", "belief": {"lengthscale_m": 3.0}}
+LEGACY_WORLD_CONFIG = {
+    "gradient_scale": 1.0,
+    "gradient_reference": "reading",
+    "belief": {"lengthscale_m": 3.0, "extrapolation_step_m": 2.0, "extrapolation_baseline_m": 0.0},
+}
 """What a policy exported before a setting existed was trained with, where
 its metadata does not name it (the defaults have changed since: the belief's
 length-scale from 3 m to 1 m, the gradients' reference from the reading to
-the belief's mean; docs/training.md "The belief's features")."""
+the belief's mean, the extrapolation's step from 2 m to 1.5 m and its
+baseline from the previous reading to 0.3 m; docs/training.md "The belief's
+features")."""
 
 
 def trained_world_config(world_config: dict) -> dict:

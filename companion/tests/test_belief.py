@@ -194,7 +194,7 @@ def test_extrapolation_baseline_takes_the_slope_over_the_newest_reading_far_enou
     noise = [0.02 * (-1) ** k for k in range(12)]
     xs = [5.0 + 0.2 * k for k in range(12)]
     depth = [1.0 + 0.1 * (x - 5.0) + e for x, e in zip(xs, noise)]
-    beliefs = {b: GPBelief(BeliefConfig(extrapolation_baseline_m=b), (20, 20), n=1) for b in (0.0, 1.0)}
+    beliefs = {b: GPBelief(BeliefConfig(extrapolation_baseline_m=b, extrapolation_step_m=2.0), (20, 20), n=1) for b in (0.0, 1.0)}
     for k in range(11):
         for b in beliefs.values():
             b.update(np.array([[xs[k], 10.0]]), np.array([depth[k]]))
@@ -208,7 +208,7 @@ def test_extrapolation_baseline_takes_the_slope_over_the_newest_reading_far_enou
     assert abs(z1[0] - truth) < 0.15 and abs(z0[0] - truth) > 0.4  # 0.10 m off, against 0.42 m
     np.testing.assert_allclose(x1[0], [xs[11] + 2.0, 10.0])
     # Under way for less than 1 m: nothing far enough back yet.
-    fresh = GPBelief(BeliefConfig(extrapolation_baseline_m=1.0), (20, 20), n=1)
+    fresh = GPBelief(BeliefConfig(extrapolation_baseline_m=1.0, extrapolation_step_m=2.0), (20, 20), n=1)
     for k in range(5):
         fresh.update(np.array([[xs[k], 10.0]]), np.array([depth[k]]))
     assert not fresh.pseudo_observation(np.array([[xs[5] - 0.01, 10.0]]), np.array([depth[5]]))[2][0]

@@ -208,17 +208,21 @@ def test_probe_error_feeds_every_shadow_belief_the_worlds_readings(tiny_model, t
     from training.cli import main
     from training.analysis.probe_error import probe_errors
 
+    from companion.belief import BeliefConfig
+
     out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
-    res = probe_errors(str(out), str(lake_dir), baselines=(0.0, 1.0), boats=8, steps=60)
+    own = BeliefConfig().extrapolation_baseline_m  # the world's (today's default), and a 1 m one
+    res = probe_errors(str(out), str(lake_dir), baselines=(own, 1.0), boats=8, steps=60)
     by = res["by_baseline"]
-    assert by["0"] == by["world"] and by["1"] != by["0"]
-    assert by["0"]["samples"] > 50 and all(np.isfinite(v) for k, v in by["1"].items() if k != "near_edge")
-    assert res["plane"]["samples"] == by["0"]["samples"] and res["plane"] != by["0"] and -1 <= res["plane"]["corr_forward"] <= 1
+    w = by[f"{own:g}"]
+    assert w == by["world"] and by["1"] != w
+    assert w["samples"] > 50 and all(np.isfinite(v) for k, v in by["1"].items() if k != "near_edge")
+    assert res["plane"]["samples"] == w["samples"] and res["plane"] != w and -1 <= res["plane"]["corr_forward"] <= 1
     assert "planes" not in res
     # near the band's edges: a strict subset of the same samples, the same for the world and its shadow
-    near = by["0"]["near_edge"]
-    assert 0 < near["samples"] < by["0"]["samples"] and near == by["world"]["near_edge"]
-    assert res["true_magnitude"]["near_edge"]["samples"] == near["samples"] and res["true_magnitude"]["all"]["samples"] == by["0"]["samples"]
+    near = w["near_edge"]
+    assert 0 < near["samples"] < w["samples"] and near == by["world"]["near_edge"]
+    assert res["true_magnitude"]["near_edge"]["samples"] == near["samples"] and res["true_magnitude"]["all"]["samples"] == w["samples"]
     j = tmp_path / "probe.json"
     assert main(["probe-error", "--policy", str(out), "--maps", str(lake_dir), "--boats", "4", "--steps", "20", "--set", "randomization.gnss_noise_m=0.05", "--json", str(j)]) == 0
     assert json.loads(j.read_text())["randomization"]["gnss_noise_m"] == 0.05

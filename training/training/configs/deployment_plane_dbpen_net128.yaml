@@ -8,6 +8,10 @@ total_timesteps: 2000000
 n_envs: 16
 world:
   variant: gp_plane
+  # the belief the shipped networks were trained with (the defaults until 2026-12-18;
+  # today's are in docs/training.md "The belief's features")
+  gradient_reference: reading
+  belief: {lengthscale_m: 3.0, extrapolation_step_m: 2.0, extrapolation_baseline_m: 0.0}
   randomization:
     current_max_mps: 0.1
     latency_mean_s: 0.05
