@@ -468,6 +468,25 @@ def test_every_committed_config_loads_and_builds_its_observation():
     assert sizes["gp_lags_net128"] == sizes["gp_memory_net128"] == 120  # 8 frames of 15
 
 
+def test_the_shipped_networks_recipes_train_on_the_belief_those_networks_learned_on():
+    """A recipe at the top of configs/ says it makes the shipped networks: its world must give
+    the belief and gradients they were trained with (read from their ONNX), whatever today's
+    defaults are -- else "train with the shipped recipe" trains something else."""
+    import dataclasses
+
+    from companion.policy import OnnxPolicy
+    from training.learn.train import TrainConfig
+    from training.sim.config import WorldConfig
+
+    root = Path(__file__).resolve().parents[2]
+    configs = root / "training" / "training" / "configs"
+    for recipe, model in (("deployment_plane_dbpen_net128", "gp_plane_deployment"), ("deployment_asym_gnss1_dbpen_net128", "gp_deployment_dbpen"), ("gp_plane_net128", "gp_plane_seed1")):
+        made = WorldConfig.from_any(TrainConfig.load(configs / f"{recipe}.yaml").world)
+        trained = WorldConfig.from_any(OnnxPolicy(root / "models" / f"{model}.onnx").world_config)
+        assert dataclasses.asdict(made.belief) == dataclasses.asdict(trained.belief), recipe
+        assert (made.variant, made.gradient_reference, made.gradient_scale) == (trained.variant, trained.gradient_reference, trained.gradient_scale), recipe
+
+
 def test_a_resume_sets_aside_what_came_after_the_checkpoint(tmp_path):
     from training.learn.train import set_aside_after_checkpoint
 
