@@ -88,6 +88,8 @@ gp-vs-exact: setup $(MAPS)
 # gradients against the true ones, on the same readings, under a trained policy's driving and a
 # scripted weave, on the validation lakes; one table.
 FS_OUT := training/results/belief_features
+# today's BeliefConfig defaults, spelled out (a policy's own belief is the base each setting overrides)
+FS_DEFAULT := --belief default:lengthscale_m=1,reference=mean,extrapolation_step_m=1.5,extrapolation_baseline_m=0.3
 FS_SETTINGS := --baselines 0 \
 	--belief l3_mean:reference=mean --belief l2:lengthscale_m=2 --belief l1.5:lengthscale_m=1.5 \
 	--belief l1:lengthscale_m=1 --belief l0.75:lengthscale_m=0.75 --belief l0.5:lengthscale_m=0.5 \
@@ -96,12 +98,12 @@ FS_SETTINGS := --baselines 0 \
 	--belief l1_p1_ds1:lengthscale_m=1,extrapolation_step_m=1,probe_m=1 --belief l1_p3_ds3:lengthscale_m=1,extrapolation_step_m=3,probe_m=3 \
 	--belief l1_cell0.5:lengthscale_m=1,cell_size_m=0.5 --belief l1_alpha0.9:lengthscale_m=1,extrapolation_confidence=0.9 \
 	--belief l1_base1:lengthscale_m=1,extrapolation_baseline_m=1 --belief l1_sigma0.05:lengthscale_m=1,sigma_sbes_m=0.05 \
-	--belief default:lengthscale_m=1,reference=mean,extrapolation_step_m=1.5,extrapolation_baseline_m=0.3
+	$(FS_DEFAULT)
 # ... and under the shipped policy in its own (deployment) world on the unseen lakes, as flown and with 5 cm of GNSS noise
 FS_SHIPPED := --baselines 0 \
 	--belief l1_mean:lengthscale_m=1,reference=mean --belief l1_mean_base0.5:lengthscale_m=1,reference=mean,extrapolation_baseline_m=0.5 \
 	--belief l1_mean_ds1_base0.3:lengthscale_m=1,reference=mean,extrapolation_step_m=1,extrapolation_baseline_m=0.3 \
-	--belief default:lengthscale_m=1,reference=mean,extrapolation_step_m=1.5,extrapolation_baseline_m=0.3
+	$(FS_DEFAULT)
 feature-study: setup $(MAPS)
 	$(PY) -m training probe-error --policy models/gp_seed0.onnx --maps data/maps/val --boats 100 --steps 400 $(FS_SETTINGS) --json $(FS_OUT)/policy_val.json
 	$(PY) -m training probe-error --policy models/gp_seed0.onnx --maps data/maps/val --boats 100 --steps 400 --driver weave $(FS_SETTINGS) --json $(FS_OUT)/weave_val.json

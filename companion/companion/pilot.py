@@ -174,16 +174,7 @@ class Pilot:
         does not know keep the prior mean. Variance and confidence stay at the
         prior: the map may be old, the echosounder has the last word."""
         b = self.belief
-        h, w = b.shape
-        factor = b.cfg.cell_size_m / resolution_m
-        k = int(round(factor))
-        if k < 1 or abs(factor - k) > 1e-6:
-            raise ValueError(f"prior map resolution {resolution_m} m must divide the belief cell {b.cfg.cell_size_m} m")
-        d = np.full((h * k, w * k), np.nan, dtype=np.float64)
-        src = np.where(np.asarray(depth, dtype=np.float64) > 0, depth, np.nan)[: h * k, : w * k]
-        d[: src.shape[0], : src.shape[1]] = src
-        known = np.isfinite(d).reshape(h, k, w, k).sum(axis=(1, 3))  # (a mean of the known ones; nanmean warns on cells with none)
-        cells = np.where(known > 0, np.nan_to_num(d).reshape(h, k, w, k).sum(axis=(1, 3)) / np.maximum(known, 1), np.nan)
+        cells, _ = chart_on_grid(depth, resolution_m, None, b.shape, b.cfg.cell_size_m)  # the route's chart: the same per-cell mean
         b.mean[0] = np.where(np.isfinite(cells), cells, b.cfg.prior_mean_m).astype(np.float32)
 
     def step_on(self, inputs: PilotInputs) -> PilotStep:
