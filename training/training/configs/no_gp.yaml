@@ -1,13 +1,18 @@
 # SAC on the paper's task, variant "no_gp" (a row of the paper's tables).
-# Budget: 16 boats, 4 gradient steps per vectorized step (1 per 4 transitions):
-# ~60 gradient steps/s on a 2-core CPU -> 2 M transitions in about 2 hours.
+# Budget: 16 boats, 4 gradient steps per vectorized step (1 per 4 transitions), one torch
+# thread: ~180 transitions/s when two runs share a 2-core CPU -> 1.5 M in about 2.3 h
+# (the paper trains 5 M; here the terminal-timeout curve flattens by ~1 M, docs/training.md).
+# A timeout ends the episode as a terminal failure (r_fail), as the paper words it;
+# gp_timeout_truncated.yaml is the other treatment.
 name: paper
 seed: 0
-total_timesteps: 2000000
+total_timesteps: 1500000
 n_envs: 16
 world:
   variant: no_gp
   maps_dir: data/maps/train
+  reward:
+    timeout_ends_episode: true
 sac:
   learning_rate: 0.0003
   buffer_size: 1000000

@@ -1,14 +1,15 @@
 # The paper's safe-RL baseline: SAC-Lagrangian, cost = r_depth per step
 # (removed from the reward), observation of the gp variant.
+# A timeout ends the episode as a terminal failure (r_fail), as the paper words it.
 name: paper
 seed: 0
 algo: saclag
-total_timesteps: 2000000
+total_timesteps: 1500000
 n_envs: 16
 world:
   variant: gp
   maps_dir: data/maps/train
-  reward: {depth_weight: 0.0}
+  reward: {depth_weight: 0.0, timeout_ends_episode: true}
 sac:
   learning_rate: 0.0003
   buffer_size: 1000000

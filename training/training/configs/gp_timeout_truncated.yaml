@@ -1,16 +1,16 @@
 # Variant "gp" (training/training/configs/gp.yaml) with the other timeout
-# treatment (issue 29): a timeout ends the episode as a terminal failure, as
-# the paper words it, instead of a time-limit truncation SAC bootstraps through.
+# treatment (issue 29): a timeout is a time-limit truncation SAC bootstraps
+# through (the -100 still paid), instead of the paper's terminal failure.
 # Compare with gp.yaml at the same seed (`python -m training compare`).
-name: timeout_terminal
+name: timeout_truncated
 seed: 0
-total_timesteps: 2000000
+total_timesteps: 1500000
 n_envs: 16
 world:
   variant: gp
   maps_dir: data/maps/train
   reward:
-    timeout_ends_episode: true
+    timeout_ends_episode: false
 sac:
   learning_rate: 0.0003
   buffer_size: 1000000
