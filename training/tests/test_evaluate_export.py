@@ -374,6 +374,44 @@ def test_evaluate_with_a_prior_routes_on_charts_made_as_a_user_gets_them(tiny_mo
     assert json.loads(json.dumps(true))["success_rate"] >= 0
 
 
+def test_a_campaign_flies_the_side_by_side_surveys_missions_one_after_another(tiny_model, tmp_path, lake_dir):
+    """campaign:K: mission j is boat j's episode of surveys:K, flown after the missions
+    before it -- with neither a route nor the chart's seed the two priors are the same
+    charts; with the route on, the later missions fly on the chart and the prior differs."""
+    from training.analysis.evaluate import _policy_and_config, evaluate
+    from training.sim.mapset import MapSet
+    from training.sim.prior import parse_prior, survey_charts
+
+    out = export_onnx(tiny_model, tmp_path / "p.onnx", world_config={"variant": "gp", "max_steps": 40})
+    fn, cfg = _policy_and_config(str(out), None)
+    cfg.update({"maps_dir": str(lake_dir), "max_maps": None})
+    maps = MapSet.from_dir(lake_dir)
+    side = survey_charts(fn, cfg, maps, 3)
+    inert = survey_charts(fn, cfg, maps, 3, routed_cfg=dict(cfg, chart_seeds_belief=False))
+    for m in side:
+        for a, b in zip(side[m], inert[m]):
+            np.testing.assert_allclose(a, b, atol=1e-5)
+    seen = []  # per world flown: (routed?, the chart it flew on)
+
+    def watching(world):
+        if not seen or seen[-1][0] is not world:
+            seen.append((world, world.route is not None, world.charts.get(0)))
+        return fn(world)
+
+    routed = survey_charts(watching, cfg, maps, 3, routed_cfg=dict(cfg, route={"enabled": True}))
+    assert len(seen) == 3 * maps.n_maps
+    for lake in range(maps.n_maps):
+        (_, r1, c1), (_, r2, c2), (_, r3, c3) = seen[3 * lake : 3 * lake + 3]
+        assert (r1, c1) == (False, None) and r2 and r3  # mission 1 as a first visit, then routed
+        assert c2[1].max() > 0 and np.all(c3[1] >= c2[1]) and c3[1].sum() > c2[1].sum()  # on what the missions before it measured
+        assert np.all(routed[lake][1] >= c3[1])
+    assert parse_prior("campaign:3") == ("campaign", 3)
+    res, ep = evaluate(str(out), str(lake_dir), episodes=6, paired=True, progress=False, prior="campaign:2")
+    base, ep0 = evaluate(str(out), str(lake_dir), episodes=6, paired=True, progress=False)
+    assert res["prior"] == "campaign:2"
+    np.testing.assert_array_equal(ep0["start_xy"], ep["start_xy"])
+
+
 def test_the_world_and_the_pilot_show_the_same_waypoint_on_the_same_chart(lake_dir):
     """One planner for both: a boat in the world and the companion's pilot at the same
     place with the same chart and belief are shown the same point."""

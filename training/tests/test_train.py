@@ -487,6 +487,39 @@ def test_the_shipped_networks_recipes_train_on_the_belief_those_networks_learned
         assert (made.variant, made.gradient_reference, made.gradient_scale) == (trained.variant, trained.gradient_reference, trained.gradient_scale), recipe
 
 
+def test_a_signal_checkpoints_the_run_and_stops_it_without_the_final_test_then_it_resumes(tmp_path, lake_dir):
+    """SIGTERM (a session or scheduler ending the job) mid-run: the run checkpoints where it
+    is, exits 143 naming the resume and finalize commands, and writes no final model or
+    test; the resume goes on from that step."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    path = write_config(tmp_path, lake_dir, total=1_000_000)
+    root = Path(__file__).resolve().parents[2]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root / "training"), str(root / "companion"), os.environ.get("PYTHONPATH", "")]))
+    proc = subprocess.Popen([sys.executable, "-m", "training", "train", "--config", str(path)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.time() + 120
+        while not list((tmp_path / "runs").glob("*/eval.csv")) and time.time() < deadline and proc.poll() is None:
+            time.sleep(0.2)
+        assert proc.poll() is None, proc.communicate()
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    (run,) = (tmp_path / "runs").iterdir()
+    assert proc.returncode == 128 + signal.SIGTERM, err[-2000:]
+    step = int((run / "checkpoints" / "last_step.txt").read_text())
+    assert step >= 300 and f"--resume {run}" in err and f"finalize {run}" in err
+    assert not (run / "final_model.zip").exists() and not (run / "eval_test.json").exists()
+    assert cli(["train", "--resume", str(run), "--total-timesteps", str(step + 300)]) == 0
+    assert (run / "final_model.zip").exists() and (run / "eval_test.json").exists()
+    assert int((run / "checkpoints" / "last_step.txt").read_text()) >= step + 300
+
+
 def test_a_resume_sets_aside_what_came_after_the_checkpoint(tmp_path):
     from training.learn.train import set_aside_after_checkpoint
 

@@ -154,9 +154,13 @@ def cmd_import_survey(a) -> int:
 def cmd_train(a) -> int:
     from .analysis.report import finalize
     from .learn.runconfig import TrainConfig
-    from .learn.train import train_from_cli
+    from .learn.train import TrainingStopped, train_from_cli
 
-    run_dir = train_from_cli(a.config, a.resume, a.seed, a.total_timesteps, ["python", "-m", "training", *sys.argv[1:]], init_model=a.init_model)
+    try:
+        run_dir = train_from_cli(a.config, a.resume, a.seed, a.total_timesteps, ["python", "-m", "training", *sys.argv[1:]], init_model=a.init_model)
+    except TrainingStopped as e:
+        print(e, file=sys.stderr)
+        return 128 + e.signum
     cfg = TrainConfig.load(run_dir / "config.yaml")
     if cfg.test_episodes > 0:  # the run's report: best vs final re-scored, policy.onnx, the unseen lakes
         res = finalize(run_dir, maps_dir=cfg.test_maps_dir, episodes=cfg.test_episodes, seed=0)
@@ -423,8 +427,8 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument(
         "--prior",
         default="none",
-        metavar="none|true|surveys:K",
-        help="route on a prior chart of each lake (companion.route): none (default, as before), true (the true map: the upper bound) or surveys:K (what K earlier missions of the policy on the lake measured)",
+        metavar="none|true|surveys:K|campaign:K",
+        help="route on a prior chart of each lake (companion.route): none (default, as before), true (the true map: the upper bound), surveys:K (what K earlier missions of the policy on the lake measured, flown without a route) or campaign:K (the same K missions one after another, each after the first routed on the lake memory of the ones before, as docs/field.md's workflow)",
     )
     _world_args(v)
     v.set_defaults(func=cmd_evaluate)

@@ -87,10 +87,14 @@ def evaluate(
     maps = MapSet.from_dir(maps_dir, progress=progress)
     n = min(100, episodes)
     charts = None
+    asked = "enabled" in ((config_overrides or {}).get("route") or {})
+    routed_cfg = cfg if asked else merge_config(cfg, {"route": {"enabled": True}})  # a prior means a route, unless asked otherwise
     if kind == "surveys":
         charts = survey_charts(fn, cfg, maps, k, progress=progress)  # flown without a route, as a first visit is
-    if kind != "none" and "enabled" not in ((config_overrides or {}).get("route") or {}):
-        cfg = merge_config(cfg, {"route": {"enabled": True}})  # a prior means a route, unless asked otherwise
+    elif kind == "campaign":
+        charts = survey_charts(fn, cfg, maps, k, progress=progress, routed_cfg=routed_cfg)  # each mission on the ones before
+    if kind != "none":
+        cfg = routed_cfg
     world = BoatWorld(n, cfg, seed=spaced_seed(seed, n), maps=maps)
     if kind == "true":
         charts = {m: true_chart(maps, m, world.belief_shape, world.cfg.belief.cell_size_m) for m in range(maps.n_maps)}

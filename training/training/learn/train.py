@@ -10,6 +10,11 @@ Every run writes, under ``runs/train/{variant}__{name}__{seed}__{time}/``:
 replay buffer for resume), ``best_model.zip`` and ``final_model.zip``.
 A resume keeps the log so far as ``progress_to_<step>.csv`` and moves
 evaluations made after the checkpoint to ``eval_discarded_after_<step>.csv``.
+
+Ctrl-C or SIGTERM (a session or job scheduler ending) stops a run cleanly: it
+checkpoints at the next vectorized step and exits without the final test
+(``TrainingStopped``), so ``--resume`` goes on from there and ``finalize``
+scores what it has; a second signal stops at once.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ import csv
 import dataclasses
 import shlex
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -39,7 +45,41 @@ from .runconfig import (  # noqa: F401 (this module's names since the start)
 )
 
 
-def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
+class TrainingStopped(Exception):
+    """A run stopped by a signal, checkpointed at ``step``: resume or finalize it."""
+
+    def __init__(self, run_dir: Path, step: int, signum: int):
+        self.run_dir, self.step, self.signum = run_dir, step, signum
+        super().__init__(
+            f"{run_dir.name}: stopped by {signal.Signals(signum).name} at {step:,} steps, checkpointed; "
+            f"go on with `python -m training train --resume {run_dir}`, or score it with `python -m training finalize {run_dir}`"
+        )
+
+
+class _StopRequest:
+    """SIGINT / SIGTERM while ``learn`` runs: the first asks the callback to checkpoint and
+    stop at the next step, a second stops at once (KeyboardInterrupt)."""
+
+    def __init__(self):
+        self.signum = None
+
+    def __enter__(self):
+        self._old = {s: signal.signal(s, self._handle) for s in (signal.SIGINT, signal.SIGTERM)}
+        return self
+
+    def _handle(self, signum, frame):
+        if self.signum is not None:
+            raise KeyboardInterrupt
+        self.signum = signum
+        sys.stderr.write(f"\n{signal.Signals(signum).name}: checkpointing at the next step, then stopping (again to stop at once)\n")
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        return False
+
+
+def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world, stop: _StopRequest | None = None):
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
 
@@ -97,6 +137,9 @@ def make_callbacks(cfg: TrainConfig, run_dir: Path, eval_world):
             if n >= self.next_ckpt:
                 self.next_ckpt += cfg.checkpoint_every_steps
                 save_checkpoint(self.model, run_dir)
+            if stop is not None and stop.signum is not None:
+                save_checkpoint(self.model, run_dir)
+                return False
             return True
 
     start_time = time.time()
@@ -275,7 +318,11 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
     model.set_logger(logger)
     remaining = cfg.total_timesteps - model.num_timesteps
     if remaining > 0:
-        model.learn(remaining, callback=make_callbacks(cfg, run_dir, eval_world), reset_num_timesteps=not resume, log_interval=10)
+        with _StopRequest() as stop:
+            model.learn(remaining, callback=make_callbacks(cfg, run_dir, eval_world, stop), reset_num_timesteps=not resume, log_interval=10)
+        if stop.signum is not None:
+            env.close()
+            raise TrainingStopped(run_dir, int(model.num_timesteps), stop.signum)
     model.save(run_dir / "final_model.zip")
     save_checkpoint(model, run_dir)
     env.close()
