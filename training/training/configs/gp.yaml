@@ -1,7 +1,7 @@
 # SAC on the paper's task, variant "gp" (a row of the paper's tables).
 # Budget: 16 boats, 4 gradient steps per vectorized step (1 per 4 transitions), one torch
-# thread: ~180 transitions/s when two runs share a 2-core CPU -> 1.5 M in about 2.3 h
-# (the paper trains 5 M; here the terminal-timeout curve flattens by ~1 M, docs/training.md).
+# thread: ~195 transitions/s each when two runs share a 2-core CPU -> 1.5 M in 2 h 9 min
+# (measured for gp seeds 0 and 1, docs/training.md; the paper trains 5 M).
 # A timeout ends the episode as a terminal failure (r_fail), as the paper words it;
 # gp_timeout_truncated.yaml is the other treatment.
 name: paper
