@@ -137,6 +137,42 @@ def test_generate_maps_cli_writes_npz_and_png(tmp_path):
     assert load_map(train[0]).resolution_m == pytest.approx(0.1)
 
 
+def test_generate_maps_set_changes_the_lakes_and_keeps_what_made_them(tmp_path):
+    import yaml
+
+    from training.sim.maps import LakeConfig, generate_lake, lake_config_with, map_seeds
+
+    gentle = ["--set", "holes=[0,0]", "--set", "islands=[0, 0]", "--set", "max_depth_m=[3.3,4.0]"]
+    assert cli(["generate-maps", "--out", str(tmp_path), "--train", "0", "--val", "0", "--test", "2", "--no-png", *gentle]) == 0
+    kept = yaml.safe_load((tmp_path / "lake_config.yaml").read_text())
+    assert kept["holes"] == [0, 0] and kept["max_depth_m"] == [3.3, 4.0] and kept["bays"] == list(LakeConfig().bays)
+    for path, seed in zip(sorted((tmp_path / "test").glob("*.npz")), map_seeds("test", 2)):
+        depth = load_map(path).depth
+        default = generate_lake(seed).depth
+        assert np.nanmax(depth) < np.nanmax(default)  # no holes, a shallower basin
+        assert np.nanmax(depth) < 4.0 + 0.6  # the basin's range plus the noise
+        # the kept fields make the same lake again
+        assert np.array_equal(generate_lake(seed, lake_config_with(kept)).depth, depth)
+
+
+@pytest.mark.parametrize(
+    "bad, says",
+    [
+        ("hills=[0,1]", "not a lake-generator field"),
+        ("holes=[2,1]", "low <= high"),
+        ("holes=[0.5,1]", "whole numbers"),
+        ("max_depth_m=4", "[low, high]"),
+        ("size_m=-3", "a number > 0"),
+        ("holes", "KEY=VALUE"),
+    ],
+)
+def test_generate_maps_set_refuses_bad_fields_and_writes_nothing(tmp_path, capsys, bad, says):
+    out = tmp_path / "maps"
+    assert cli(["generate-maps", "--out", str(out), "--train", "1", "--val", "0", "--test", "0", "--no-png", "--set", bad]) == 2
+    assert says in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_local_frame_round_trip_and_scale():
     f = LocalFrame(46.0, 11.0)
     x, y = f.to_xy(46.0 + 1e-3, 11.0 + 1e-3)

@@ -21,10 +21,32 @@ def _write_json(path: str | None, data: dict) -> None:
 
 
 def cmd_generate_maps(a) -> int:
-    from .sim.maps import LakeConfig, generate_maps
+    import dataclasses
 
-    cfg = LakeConfig(depth_limit_m=a.depth_limit)
+    import yaml
+
+    from .sim.maps import LakeConfig, generate_maps, lake_config_with
+
+    overrides = {}
+    for item in a.set:
+        key, sep, raw = item.partition("=")
+        if not sep or not key.strip():
+            print(f"generate-maps: --set {item!r}: expected KEY=VALUE, e.g. holes=[0,0]", file=sys.stderr)
+            return 2
+        overrides[key.strip()] = yaml.safe_load(raw)
+    try:
+        cfg = lake_config_with(overrides, LakeConfig(depth_limit_m=a.depth_limit))
+    except ValueError as e:
+        print(f"generate-maps: --set {e}", file=sys.stderr)
+        return 2
     out = Path(a.out)
+    if overrides:  # lakes other than the default task's: keep what made them beside them
+        from companion.atomic import write_text_atomic
+
+        out.mkdir(parents=True, exist_ok=True)
+        fields = {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(cfg).items()}
+        write_text_atomic(out / "lake_config.yaml", yaml.safe_dump(fields, sort_keys=False))
+        print(f"lake generator: {', '.join(f'{k}={fields[k]}' for k in overrides)} (all fields in {out / 'lake_config.yaml'})")
     for split, count in (("train", a.train), ("val", a.val), ("test", a.test)):
         if count:
             paths = generate_maps(out / split, split, count, cfg, png=not a.no_png)
@@ -358,6 +380,14 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--test", type=int_at_least(0), default=100, help="unseen test maps, disjoint seeds (default 100)")
     g.add_argument("--depth-limit", type=number(0.5, 100), default=3.0, help="L_d in metres the lakes are built around")
     g.add_argument("--no-png", action="store_true", help="skip the PNG of each map")
+    g.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a lake-generator field (training.sim.maps.LakeConfig), the value as YAML (repeatable): "
+        "e.g. gentler lakes with holes=[0,0] islands=[0,0] max_depth_m=[3.3,4.0]; the fields used go to OUT/lake_config.yaml",
+    )
     g.set_defaults(func=cmd_generate_maps)
 
     b = sub.add_parser("bench", help="env-steps/s of the vectorized world vs a gymnasium SyncVectorEnv (--sac: SAC's gradient steps/s)")

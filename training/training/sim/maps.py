@@ -117,6 +117,34 @@ class LakeConfig:
     holes: tuple[int, int] = (1, 3)
 
 
+def lake_config_with(overrides: dict, base: LakeConfig = LakeConfig()) -> LakeConfig:
+    """``base`` with some fields replaced, checked: a (low, high) range as two numbers with
+    low <= high (whole numbers for the counts), a scalar as a positive number. ValueError
+    names the field and what it wanted."""
+    import dataclasses
+
+    fields = {f.name: f for f in dataclasses.fields(LakeConfig)}
+    changes = {}
+    for key, value in overrides.items():
+        if key not in fields:
+            raise ValueError(f"{key!r} is not a lake-generator field; choose from {', '.join(fields)}")
+        current = getattr(base, key)
+        if isinstance(current, tuple):
+            counts = isinstance(current[0], int)
+            ok = isinstance(value, (list, tuple)) and len(value) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+            if ok and counts:
+                ok = all(float(v).is_integer() and v >= 0 for v in value)
+            if not ok or value[0] > value[1]:
+                kind = "whole numbers >= 0" if counts else "numbers"
+                raise ValueError(f"{key}: expected [low, high], two {kind} with low <= high, e.g. {key}={list(current)}; got {value!r}")
+            changes[key] = tuple(int(v) for v in value) if counts else tuple(float(v) for v in value)
+        else:
+            if not isinstance(value, (int, float)) or isinstance(value, bool) or not value > 0:
+                raise ValueError(f"{key}: expected a number > 0, e.g. {key}={current}; got {value!r}")
+            changes[key] = float(value)
+    return dataclasses.replace(base, **changes)
+
+
 def _smoothstep(e0: float, e1: float, x: np.ndarray) -> np.ndarray:
     t = np.clip((x - e0) / (e1 - e0), 0.0, 1.0)
     return t * t * (3.0 - 2.0 * t)
