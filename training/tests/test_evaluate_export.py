@@ -196,6 +196,9 @@ def test_evaluate_cli_can_put_the_deployment_randomization_on(tiny_model, tmp_pa
     main(base + ["--set", "randomization.gnss_noise_m=0.1"])
     rz = json.loads(j.read_text())["randomization"]
     assert rz["gnss_noise_m"] == 0.1 and not rz["compass"] and rz["latency_mean_s"] == 0.0
+    assert json.loads(j.read_text())["thruster_slew_per_s"] == 0.0  # the policy's world has no slew ...
+    main(base + ["--set", "mixer.slew_per_s=4"])
+    assert json.loads(j.read_text())["thruster_slew_per_s"] == 4.0  # ... and the record says when one was set
     assert main(base + ["--set", "randomization.gnss_noise=0.1"]) == 2  # no such field: refused, named
     assert main(base + ["--set", "gnss_noise_m"]) == 2
 

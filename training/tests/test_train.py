@@ -581,7 +581,7 @@ def test_report_runs_table_sets_the_best_held_out_evaluation_beside_the_test(tmp
     assert "| `gp__paper__1__20260101-100000` | gp | 400,000 | 4 | 50.0 % | 90.0 % (0.3 M) | 70.0 % | 60.0 % |" in lines
     assert "| `privileged__paper__0__20260101-100000` | privileged | 200,000 | 2 | 70.0 % | 70.0 % (0.2 M) | 70.0 % | — |" in lines
     # best - test: 10 and 30 points (mean 20, std 14.1); test - 2nd half: 0 and -10 (mean -5, std 7.1)
-    assert "Over the 2 runs with a test and some success: the best held-out evaluation is 20.0 ± 14.1 points above the test of that snapshot, and the test 5.0 ± 7.1 points below the mean" in md
+    assert "Over the 2 runs with some success whose test was of their best held-out snapshot: the best held-out evaluation is 20.0 ± 14.1 points above the test of that snapshot, and the test 5.0 ± 7.1 points below the mean" in md
 
 
 def test_report_gap_counts_a_re_scored_run_only_where_it_tested_the_best_held_out_snapshot(tmp_path):
@@ -609,7 +609,7 @@ def test_report_gap_counts_a_re_scored_run_only_where_it_tested_the_best_held_ou
     md = runs_markdown(load_runs(tmp_path))
     assert "| `gp__paper__2__20260101-100000` | gp | 400,000 | 4 | 50.0 % | 50.0 % (0.4 M, re-scored; best 90.0 % at 0.3 M) | 70.0 % | 20.0 % |" in md.splitlines()
     # best - test: 10 and 10 points; test - 2nd half: 0 and +10
-    assert "Over the 2 runs with a test and some success: the best held-out evaluation is 10.0 ± 0.0 points above the test of that snapshot, and the test 5.0 ± 7.1 points above the mean" in md
+    assert "Over the 2 runs with some success whose test was of their best held-out snapshot: the best held-out evaluation is 10.0 ± 0.0 points above the test of that snapshot, and the test 5.0 ± 7.1 points above the mean" in md
 
 
 def test_best_by_keeps_the_safer_snapshot_when_asked():

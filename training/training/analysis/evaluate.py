@@ -115,6 +115,7 @@ def evaluate(
             "mean_start_target_distance_m": float(dist.mean()),
             "straight_line_unsafe_fraction": float(straight_line_unsafe(maps, ep["map_index"], ep["start_xy"], ep["target_xy"]).mean()),
             "randomization": _plain(world.cfg.randomization),
+            "thruster_slew_per_s": world.cfg.mixer.slew_per_s,
             "max_steps": world.cfg.max_steps,
         }
     )

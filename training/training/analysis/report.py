@@ -490,7 +490,7 @@ def runs_markdown(runs: list[dict]) -> str:
         def gap(d: list[float]) -> str:
             return f"{abs(np.mean(d)):.1f} ± {np.std(d, ddof=1):.1f} points {'above' if np.mean(d) >= 0 else 'below'}"
 
-        lines.append(f"\nOver the {len(over)} runs with a test and some success: the best held-out evaluation is {gap(over)} the test of that snapshot, "
+        lines.append(f"\nOver the {len(over)} runs with some success whose test was of their best held-out snapshot: the best held-out evaluation is {gap(over)} the test of that snapshot, "
                      f"and the test {gap(under)} the mean of the second half's evaluations.")
     return "\n".join(lines)
 
