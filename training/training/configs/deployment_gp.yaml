@@ -3,9 +3,11 @@
 # failure, 1.5 M transitions, one torch thread) trained in the world `models/default.onnx`
 # is measured in: every deployment effect (the compass, current, latency and jitter,
 # echosounder noise, dropouts and age, thruster asymmetry), the firmware's thruster slew of
-# 4 /s and 1 cm of GNSS error per fix, with -250 on a depth break as the shipped networks
-# had. Why: the `gp` rows trained without these effects lose 13-17 points in that world
-# (docs/training.md "Are the new networks ready to ship?").
+# 4 /s and 1 cm of GNSS error per fix. Why: the `gp` rows trained without these effects
+# lose 13-17 points in that world (docs/training.md "Are the new networks ready to ship?").
+# A depth break costs the paper's r_fail, as a timeout does: with the timeout terminal, the
+# shipped networks' -250 for a break made dawdling to the timeout (-100) the safer choice,
+# and seed 0 sat at 2-17 % held out to 0.67 M (docs/training.md).
 name: deployment-gp
 seed: 0
 total_timesteps: 1500000
@@ -29,7 +31,6 @@ world:
   mixer: {slew_per_s: 4.0}
   reward:
     timeout_ends_episode: true
-    depth_break_failure: -250.0
 sac:
   learning_rate: 0.0003
   buffer_size: 1000000
