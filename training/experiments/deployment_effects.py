@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from training.analysis.compare import compare, markdown
-from training.analysis.evaluate import evaluate, write_episodes_csv
+from training.analysis.evaluate import evaluate, merge_config, write_episodes_csv
 
 COMPASS = {"compass": True, "compass_noise_deg": 2.0, "compass_bias_deg": 5.0, "compass_age_max_s": 0.1}
 SLEW = {"mixer": {"slew_per_s": 4.0}}
@@ -129,8 +129,6 @@ def main() -> None:
     if "none" not in names:
         names.insert(0, "none")  # the reference every other world is compared with
     a.out.mkdir(parents=True, exist_ok=True)
-    from training.analysis.evaluate import merge_config
-
     for name in names:
         overrides = WORLDS[name]
         if name in ALL_BUT:
