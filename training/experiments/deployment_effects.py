@@ -18,6 +18,7 @@ rate differenced from it; ``all_gyro`` reads the yaw rate as a gyro would.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from contextlib import contextmanager
 from pathlib import Path
@@ -25,7 +26,13 @@ from pathlib import Path
 import numpy as np
 
 from training.analysis.compare import compare, markdown
-from training.analysis.evaluate import evaluate, merge_config, write_episodes_csv
+from training.analysis.evaluate import evaluate, write_episodes_csv
+from training.sim.config import DEPLOYMENT_RANDOMIZATION
+
+def all_but(**changes) -> dict:
+    """Every deployment effect and the slew, with these randomization fields set back."""
+    return {"randomization": {**dataclasses.asdict(DEPLOYMENT_RANDOMIZATION), **changes}, **SLEW}
+
 
 COMPASS = {"compass": True, "compass_noise_deg": 2.0, "compass_bias_deg": 5.0, "compass_age_max_s": 0.1}
 SLEW = {"mixer": {"slew_per_s": 4.0}}
@@ -50,28 +57,20 @@ WORLDS: dict[str, dict] = {
     # where the compass's noise hurts (through a patch of the world, below): in the heading
     # the frame shows (the target's bearing, the belief's probe directions), or in the yaw
     # rate differenced from it (the frame's yaw acceleration)
-    "compass_noise_frame_only": {"randomization": {**COMPASS, "compass_noise_deg": 0.0, "compass_bias_deg": 0.0, "compass_age_max_s": 0.0}},
-    "compass_noise_rate_only": {"randomization": {**COMPASS, "compass_bias_deg": 0.0, "compass_age_max_s": 0.0}},
+    "compass_noise_frame_only": {"randomization": {**COMPASS, "compass_noise_deg": 0.0, "compass_bias_deg": 0.0, "compass_age_max_s": 0.0}},  # noise added by the patch
+    "compass_noise_rate_only": {"randomization": {**COMPASS, "compass_bias_deg": 0.0, "compass_age_max_s": 0.0}},  # as compass_noise_only
     "slew": SLEW,
-    "all": {"randomization": "deployment", **SLEW},
-    "all_but_compass_bias": {"randomization": "deployment", **SLEW},  # ALL_BUT sets it back
+    "all": all_but(),
     # every effect but one (the training world's value for it)
-    "all_but_current": {"randomization": "deployment", **SLEW},
-    "all_but_sbes_noise": {"randomization": "deployment", **SLEW},
-    "all_but_compass_noise": {"randomization": "deployment", **SLEW},
+    "all_but_compass_bias": all_but(compass_bias_deg=0.0),
+    "all_but_current": all_but(current_max_mps=0.0),
+    "all_but_sbes_noise": all_but(sbes_noise_m=(0.02, 0.02)),
+    "all_but_compass_noise": all_but(compass_noise_deg=0.0),
     # every effect, the yaw rate read from a gyro (the true rate) instead of differenced
-    # from the compass heading
-    "all_gyro": {"randomization": "deployment", **SLEW},
+    # from the compass heading (the patch)
+    "all_gyro": all_but(),
 }
 
-ALL_BUT = {
-    "all_but_compass_bias": {"compass_bias_deg": 0.0},
-    "all_but_current": {"current_max_mps": 0.0},
-    "all_but_sbes_noise": {"sbes_noise_m": [0.02, 0.02]},
-    "all_but_compass_noise": {"compass_noise_deg": 0.0},
-}
-"""What the ``all_but_*`` worlds set back to the training world's value (after
-``deployment`` is expanded)."""
 
 
 @contextmanager
@@ -130,11 +129,8 @@ def main() -> None:
         names.insert(0, "none")  # the reference every other world is compared with
     a.out.mkdir(parents=True, exist_ok=True)
     for name in names:
-        overrides = WORLDS[name]
-        if name in ALL_BUT:
-            overrides = merge_config(overrides, {"randomization": ALL_BUT[name]})
         with patched_world(name):
-            res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=0, config_overrides=overrides, paired=True)
+            res, ep = evaluate(a.policy, a.maps, episodes=a.episodes, seed=0, config_overrides=WORLDS[name], paired=True)
         res["world"] = name
         (a.out / f"{name}.json").write_text(json.dumps(res, indent=2) + "\n")
         csv = a.out / f"{name}.episodes.csv"

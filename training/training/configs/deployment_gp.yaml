@@ -7,7 +7,7 @@
 # lose 13-17 points in that world (docs/training.md "Are the new networks ready to ship?").
 # A depth break costs the paper's r_fail, as a timeout does: with the timeout terminal, the
 # shipped networks' -250 for a break made dawdling to the timeout (-100) the safer choice,
-# and seed 0 sat at 2-17 % held out to 0.67 M (docs/training.md).
+# and seed 0 sat at 0-17 % held out to 0.67 M (docs/training.md).
 name: deployment-gp
 seed: 0
 total_timesteps: 1500000

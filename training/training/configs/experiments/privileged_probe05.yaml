@@ -1,7 +1,7 @@
 # Diagnostic (the review's hypothesis 2a): the `privileged` row with its true-map gradients
 # read 0.5 m from the boat instead of 2 m. If it loses much of its lead over `gp`, the gap is
 # the look-ahead the oracle's probes give, not the quality of gp's belief at the boat.
-# Compared with `privileged` seed 0 at equal budgets (held-out curves, unseen lakes).
+# Compared with `privileged` seed 0 at equal budgets (held-out curves on the validation lakes).
 name: probe05
 seed: 0
 total_timesteps: 1500000
