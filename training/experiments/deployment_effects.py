@@ -29,13 +29,14 @@ from training.analysis.compare import compare, markdown
 from training.analysis.evaluate import evaluate, write_episodes_csv
 from training.sim.config import DEPLOYMENT_RANDOMIZATION
 
+COMPASS = {"compass": True, "compass_noise_deg": 2.0, "compass_bias_deg": 5.0, "compass_age_max_s": 0.1}
+SLEW = {"mixer": {"slew_per_s": 4.0}}
+
+
 def all_but(**changes) -> dict:
     """Every deployment effect and the slew, with these randomization fields set back."""
     return {"randomization": {**dataclasses.asdict(DEPLOYMENT_RANDOMIZATION), **changes}, **SLEW}
 
-
-COMPASS = {"compass": True, "compass_noise_deg": 2.0, "compass_bias_deg": 5.0, "compass_age_max_s": 0.1}
-SLEW = {"mixer": {"slew_per_s": 4.0}}
 
 # name -> world-config overrides on top of the policy's training world; the values are
 # DEPLOYMENT_RANDOMIZATION's (training/training/sim/config.py) and the shipped file's slew.
