@@ -96,3 +96,62 @@ def test_the_shipped_policy_is_the_ensemble_of_the_committed_networks_it_names()
         cols = member_columns(base, world_config_of(pol.metadata, pol.path))
         actions.append(pol(obs[:, cols]))
     assert np.abs(shipped(obs) - np.mean(actions, axis=0)).max() < 1e-6
+
+
+def test_greedy_selection_adds_the_best_member_until_the_score_stops_rising():
+    """A known objective over sets: c alone is best, a helps c, b helps c + a and
+    nothing helps the three; with b's help made a harm it stops at {c, a}, where
+    adding d only ties."""
+    from training.analysis.ensemble_select import greedy_select
+
+    value = {"a": 0.50, "b": 0.40, "c": 0.60, "d": 0.55}
+
+    def score(members, b_bonus=0.1):
+        s = sum(value[m] for m in members) / len(members)
+        if "a" in members and "c" in members:
+            s += 0.10
+        if "b" in members and len(members) == 3:
+            s += b_bonus
+        return s
+
+    chosen, trail = greedy_select(list("abcd"), score)
+    assert chosen == ("c", "a", "b")
+    assert [t["members"] for t in trail if t["round"] == 0] == [["a"], ["b"], ["c"], ["d"]]
+    assert [t["members"] for t in trail if t["round"] == 1] == [["c", "a"], ["c", "b"], ["c", "d"]]
+    assert max(t["round"] for t in trail) == 3  # round 3 tried d and stopped
+    chosen, _ = greedy_select(list("abcd"), lambda m: score(m, b_bonus=-0.5))
+    assert chosen == ("c", "a")
+    chosen, _ = greedy_select(list("abcd"), score, max_members=1)
+    assert chosen == ("c",)
+    assert greedy_select(["x", "y"], lambda m: 1.0)[0] == ("x",)  # ties keep the smaller set, the first of equals
+    with pytest.raises(ValueError, match="twice"):
+        greedy_select(["a", "a"], score)
+
+
+def test_ensemble_select_writes_the_set_it_scored_best(tmp_path, lake_dir):
+    """Three untrained networks: the command's JSON holds every scored set, the chosen
+    set is the best of its round, and the file it writes scores what the JSON says
+    when evaluated again on the same paired episodes."""
+    from training.analysis.evaluate import evaluate
+    from training.cli import main
+
+    pols = [str(_policy(tmp_path, lake_dir, f"n{k}", k, variant="gp")) for k in range(3)]
+    out, rep_path = tmp_path / "chosen.onnx", tmp_path / "sel.json"
+    rc = main(["ensemble-select", *pols, "--maps", str(lake_dir), "--episodes", "12", "--out", str(out), "--json", str(rep_path), "--break-weight", "0.5"])
+    assert rc == 0
+    rep = json.loads(rep_path.read_text())
+    singles = [t for t in rep["rounds"] if t["round"] == 0]
+    assert [t["members"][0] for t in singles] == pols
+    best_single = max(singles, key=lambda t: t["score"])["members"][0]
+    assert rep["chosen"][0] == best_single
+    for row in rep["sets"]:
+        assert row["score"] == pytest.approx(row["success_rate"] - 0.5 * row["depth_break_rate"])
+    res, _ = evaluate(str(out), str(lake_dir), episodes=12, paired=True, progress=False)
+    assert res["success_rate"] == pytest.approx(rep["chosen_result"]["success_rate"])
+    assert res["depth_break_rate"] == pytest.approx(rep["chosen_result"]["depth_break_rate"])
+    pol = OnnxPolicy(out)
+    n = len(rep["chosen"])
+    assert pol.metadata.get("asv.source_model") == (f"ensemble of {n}" if n > 1 else OnnxPolicy(best_single).metadata.get("asv.source_model"))
+    # a missing candidate is refused before anything runs
+    assert main(["ensemble-select", pols[0], str(tmp_path / "missing.onnx"), "--out", str(tmp_path / "other.onnx")]) == 2
+    assert not (tmp_path / "other.onnx").exists()

@@ -284,6 +284,25 @@ def cmd_ensemble(a) -> int:
     return 0
 
 
+def cmd_ensemble_select(a) -> int:
+    from .analysis.ensemble_select import select_ensemble
+
+    try:
+        rep = select_ensemble(
+            a.policies, a.maps, a.out, episodes=a.episodes, seed=a.seed, config_overrides=_world_overrides(a),
+            break_weight=a.break_weight, max_members=a.max_members, json_path=a.json,
+        )
+    except (FileNotFoundError, TypeError, ValueError) as e:
+        print(f"ensemble-select: {e}", file=sys.stderr)
+        return 2
+    r = rep["chosen_result"]
+    print(
+        f"wrote {rep['out']}: {len(rep['chosen'])} of {len(rep['candidates'])} networks, on {a.maps}: "
+        f"success {100 * r['success_rate']:.1f} %, depth breaks {100 * r['depth_break_rate']:.1f} % ({len(rep['sets'])} sets scored)"
+    )
+    return 0
+
+
 def cmd_distill(a) -> int:
     from .learn.distill import DistillConfig, distill
 
@@ -508,6 +527,21 @@ def build_parser() -> argparse.ArgumentParser:
     en.add_argument("policies", nargs="+", type=onnx_policy, help="exported ONNX policies")
     en.add_argument("--out", required=True, type=writable_output)
     en.set_defaults(func=cmd_ensemble)
+
+    es = sub.add_parser(
+        "ensemble-select",
+        help="which networks to average: greedy forward selection by paired evaluations on held-out lakes (choose on data/maps/val, report on test)",
+    )
+    es.add_argument("policies", nargs="+", type=onnx_policy, help="the candidates: exported ONNX policies whose observations nest")
+    es.add_argument("--maps", type=map_dir, default="data/maps/val", help="the lakes it chooses on (default: the validation lakes)")
+    es.add_argument("--out", required=True, type=writable_output, help="the chosen ensemble (or the one network) here")
+    es.add_argument("--json", type=writable_output, help="every scored set here, written as each is scored")
+    es.add_argument("--episodes", type=int_at_least(1), default=1000)
+    es.add_argument("--seed", type=int, default=0)
+    es.add_argument("--break-weight", type=number(0), default=1.0, help="score = success rate - this x depth-break rate (default 1)")
+    es.add_argument("--max-members", type=int_at_least(1), help="at most this many networks (default: no limit)")
+    _world_args(es)
+    es.set_defaults(func=cmd_ensemble_select)
 
     di = sub.add_parser("distill", help="DAgger: a policy of --variant taught by a trained policy that sees more (e.g. privileged -> gp)")
     di.add_argument("--teacher", required=True, type=existing_file, help="the teacher's SB3 model (a run's best_model.zip; world_config.yaml beside it or in its run)")
