@@ -135,6 +135,8 @@ TABLE = [
     ("training export --model", T, ["export", "--model", "{}", "--out", OUT], "", FILE_KINDS, "json"),
     ("training compare", T, ["compare", "{}", "{}"], "", FILE_KINDS, "json"),
     ("training ensemble", T, ["ensemble", "{}", "--out", OUT], "", FILE_KINDS, "json"),
+    ("training ensemble-select", T, ["ensemble-select", "{}", "--maps", "{maps}", "--out", OUT], "", FILE_KINDS, "json"),
+    ("training ensemble-select --break-weight", T, ["ensemble-select", "--break-weight", "{}", "{policy}", "--maps", "{maps}", "--out", OUT], "--break-weight", ("negative", "nan", "string"), None),
     ("training distill --teacher", T, ["distill", "--teacher", "{}", "--out", OUT, "--val-maps", "{maps}"], "", FILE_KINDS, "json"),
     ("training distill --beta", T, ["distill", "--beta", "{}", "--teacher", "{policy}", "--out", OUT, "--val-maps", "{maps}"], "--beta", ("negative", "nan", "string"), None),
     ("training train-lstm --epochs", T, ["train-lstm", "--epochs", "{}", "--maps", "{maps}", "--out", OUT], "--epochs", ("zero", "negative", "string"), None),

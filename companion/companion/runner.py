@@ -240,9 +240,20 @@ class MissionRun:
         if stop is None and self.mission_time_s > m.timeouts.mission_s:
             stop = Stop("stopped", f"mission timeout ({m.timeouts.mission_s:g} s)")
         action = np.zeros(2)
+        unsent: LinkLost | None = None
         if stop is None:
             action = step.action
-            self.link.command(s.seq, action[0], action[1])
+            try:
+                self.link.command(s.seq, action[0], action[1])
+            except LinkLost as e:
+                # The pilot has taken this sample in (its belief and frames moved on), so the
+                # sample is logged all the same, or a replay of the log would fly another
+                # boat. Whether the bytes went out is unknown (a write that outlives its
+                # timeout, e.g. the process paused inside it, may still have delivered
+                # them); the firmware goes neutral on the lost link, so the sample counts as
+                # neutral: logged with no command, and neutral as the next previous action.
+                unsent, action = e, np.zeros(2)
+                self.log.event(f"command for sample {s.seq} not sent ({e}): logged as neutral")
             self.pilot.commit(action)
         compute_ms = (time.perf_counter() - t0) * 1e3
         self.compute_ms.append(compute_ms)
@@ -280,6 +291,8 @@ class MissionRun:
             },
             obs,
         )
+        if unsent is not None:
+            raise unsent
         return stop
 
     def _position_at(self, t_us: int) -> tuple[float, float]:

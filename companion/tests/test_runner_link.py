@@ -116,36 +116,71 @@ def test_the_handshake_asks_again_when_a_parameter_answer_is_lost(tmp_path):
         os.close(slave)
 
 
-def test_a_command_the_port_cannot_take_is_a_link_loss_not_a_crash(tmp_path):
-    """A serial write that times out (the firmware's side stopped reading: a stalled
-    USB bridge, a peer frozen under load) raises from inside a sample's handling,
-    where only reads were guarded: the mission must treat it as a link loss (and,
-    with ``on_link_loss: stop``, end with that reason), not die without a summary."""
+def _fill_to_firmware(slave) -> None:
+    """Fill the companion-to-firmware direction of the pty: nobody reads the master side."""
     import fcntl
 
+    fcntl.fcntl(slave, fcntl.F_SETFL, fcntl.fcntl(slave, fcntl.F_GETFL) | os.O_NONBLOCK)
+    filled = 0
+    try:
+        while True:
+            filled += os.write(slave, b"\0" * 1024)
+    except BlockingIOError:
+        pass
+    assert filled > 0
+
+
+def _stalled_write_flight(tmp_path, heartbeat_due: bool):
+    """One sample into a mission whose port cannot take a byte; the loop's Stop and the run."""
     master, slave, run = pty_mission(tmp_path, 'on_link_loss: stop\ntimeouts: {connect_s: 1, mission_s: 60, sample_s: 5.0}\n')
     try:
         m = dialect.load()
         fw = m.MAVLink(None, srcSystem=FIRMWARE_SYSID, srcComponent=1)
-        # Fill the companion-to-firmware direction: nobody reads the master side.
-        fcntl.fcntl(slave, fcntl.F_SETFL, fcntl.fcntl(slave, fcntl.F_GETFL) | os.O_NONBLOCK)
-        filled = 0
-        try:
-            while True:
-                filled += os.write(slave, b"\0" * 1024)
-        except BlockingIOError:
-            pass
-        assert filled > 0
+        _fill_to_firmware(slave)
         sample = fw.asv_sample_encode(2_200_000, 2_150_000, 2_100_000, 11, 460000898, 110001294, 1.5, 0.0, 0.0, 0.9, 0, 1500, 1500, 0, 0, 100, 1, 3, 9).pack(fw)
         os.write(master, sample)
         run.last_heartbeat_sent = time.monotonic()  # the pump's own heartbeat is not due: the sample's handling writes first
-        stop = run.loop()
-        assert run.last_seq == 11
-        assert stop.outcome == "aborted" and "link lost" in stop.reason and "timeout" in stop.reason.lower()
+        if not heartbeat_due:
+            run.heartbeat_fw_us = 2_200_000  # ... and not the sample's either: its command is the first write
+        return run.loop(), run
     finally:
         run.link.close()
         os.close(master)
         os.close(slave)
+
+
+def test_a_command_the_port_cannot_take_is_a_link_loss_not_a_crash(tmp_path):
+    """A serial write that times out (the firmware's side stopped reading: a stalled
+    USB bridge, a peer frozen under load) raises from inside a sample's handling,
+    where only reads were guarded: the mission must treat it as a link loss (and,
+    with ``on_link_loss: stop``, end with that reason), not die without a summary.
+    Here the sample's heartbeat is the write that fails, before the pilot sees the
+    sample: nothing of it is logged."""
+    from companion.runlog import read_samples
+
+    stop, run = _stalled_write_flight(tmp_path, heartbeat_due=True)
+    assert run.last_seq == 11
+    assert stop.outcome == "aborted" and "link lost" in stop.reason and "timeout" in stop.reason.lower()
+    assert read_samples(run.log.dir) == []
+
+
+def test_a_sample_whose_command_cannot_be_written_is_logged_so_the_replay_is_exact(tmp_path):
+    """The pilot took the sample in (belief, frames) before its command's write timed
+    out: the sample is in the log, as neutral (nothing known to have gone out, and the
+    firmware goes neutral on a lost link), the pilot's previous action is neutral too,
+    and a replay of the log is exact. (A companion paused inside a write, e.g. by
+    SIGSTOP under load, made HIL replays differ by 0.39 before.)"""
+    from companion.offline import replay
+    from companion.runlog import read_samples
+
+    stop, run = _stalled_write_flight(tmp_path, heartbeat_due=False)
+    assert stop.outcome == "aborted" and "timeout" in stop.reason.lower()
+    rows = read_samples(run.log.dir)
+    assert [int(r["seq"]) for r in rows] == [11]
+    assert float(rows[0]["action_u"]) == 0.0 and float(rows[0]["action_w"]) == 0.0
+    assert run.pilot.prev_action.tolist() == [[0.0, 0.0]]
+    assert "command for sample 11 not sent" in (run.log.dir / "events.log").read_text()
+    assert replay(run.log.dir)["samples"] == 1
 
 
 def test_the_serial_port_opens_without_asserting_dtr_or_rts():
