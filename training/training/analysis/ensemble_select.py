@@ -27,6 +27,12 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 
+def _label(path: str) -> str:
+    """A run's policy.onnx by its run's name, any other file by its own."""
+    p = Path(path)
+    return p.parent.name if p.name == "policy.onnx" and p.parent.name else p.stem
+
+
 def score_of(success_rate: float, depth_break_rate: float, break_weight: float) -> float:
     return success_rate - break_weight * depth_break_rate
 
@@ -125,7 +131,7 @@ def select_ensemble(
                 report["sets"].append(row)
                 save()
                 print(
-                    f"ensemble-select: {len(members)} network(s) {', '.join(Path(m).parent.name or m for m in members)}: "
+                    f"ensemble-select: {len(members)} network(s) {', '.join(_label(m) for m in members)}: "
                     f"success {100 * row['success_rate']:.1f} %, breaks {100 * row['depth_break_rate']:.1f} %, score {row['score']:.3f}",
                     file=log, flush=True,
                 )
