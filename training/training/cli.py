@@ -530,10 +530,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     es = sub.add_parser(
         "ensemble-select",
-        help="which networks to average: greedy forward selection by paired evaluations on held-out lakes (choose on data/maps/val, report on test)",
+        help="which networks to average: greedy forward selection by paired evaluations on fresh lakes (choose there, report on the test lakes)",
     )
     es.add_argument("policies", nargs="+", type=onnx_policy, help="the candidates: exported ONNX policies whose observations nest")
-    es.add_argument("--maps", type=map_dir, default="data/maps/val", help="the lakes it chooses on (default: the validation lakes)")
+    es.add_argument(
+        "--maps",
+        type=map_dir,
+        required=True,
+        help="the lakes it chooses on: not the 20 validation lakes the runs chose their snapshots on, but fresh ones (generate-maps --out data/maps_select --train 0 --val 100 --test 0)",
+    )
     es.add_argument("--out", required=True, type=writable_output, help="the chosen ensemble (or the one network) here")
     es.add_argument("--json", type=writable_output, help="every scored set here, written as each is scored")
     es.add_argument("--episodes", type=int_at_least(1), default=1000)

@@ -1,7 +1,8 @@
 """Which trained networks to average: greedy forward selection on held-out lakes.
 
+    python -m training generate-maps --out data/maps_select --train 0 --val 100 --test 0 --no-png
     python -m training ensemble-select RUN_A/policy.onnx RUN_B/policy.onnx ... \\
-        --maps data/maps/val --randomization deployment --set mixer.slew_per_s=4 \\
+        --maps data/maps_select/val --randomization deployment --set mixer.slew_per_s=4 \\
         --out models/candidate.onnx --json selection.json
 
 Averaging several networks' actions (``python -m training ensemble``) is what
@@ -14,9 +15,12 @@ every set meets the same episodes. The score is the success rate minus
 ``break_weight`` times the depth-break rate (a break already counts as a
 failure; the weight makes it dearer than a timeout).
 
-Choose on the validation lakes and report the chosen file on the test lakes:
-the selection has seen the lakes it was run on. Every scored set goes to the
-JSON as it is scored, so a stopped selection keeps what it measured.
+Choose on lakes nothing else was chosen on and report the chosen file on the
+test lakes: the selection has seen the lakes it ran on. Not the 20 validation
+lakes either: every run chose its snapshot on them, so every candidate reads
+better there than elsewhere (docs/training.md, "Which networks to average").
+Every scored set goes to the JSON as it is scored, so a stopped selection
+keeps what it measured.
 """
 
 from __future__ import annotations
