@@ -116,6 +116,7 @@ def select_ensemble(
 
     with tempfile.TemporaryDirectory(prefix="ensemble-select-") as tmp:
         seen: dict[tuple[str, ...], dict] = {}
+        built: dict[tuple[str, ...], str] = {}  # each scored set's ONNX file, reused for ``out``
 
         def score(members: tuple[str, ...]) -> float:
             key = tuple(sorted(members))
@@ -124,6 +125,7 @@ def select_ensemble(
                     policy = members[0]
                 else:
                     policy = str(ensemble_onnx(list(members), Path(tmp) / f"set{len(seen)}.onnx"))
+                built[key] = policy
                 res, _ = evaluate(policy, maps_dir, episodes=episodes, seed=seed, config_overrides=config_overrides, progress=False, paired=True)
                 row = {
                     "members": list(members),
@@ -147,13 +149,11 @@ def select_ensemble(
         report["chosen_result"] = seen[tuple(sorted(chosen))]
         out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)
-        if len(chosen) == 1:
-            from companion.atomic import atomic_path
+        from companion.atomic import atomic_path
 
-            with atomic_path(out) as t:
-                shutil.copyfile(chosen[0], t)
-        else:
-            ensemble_onnx(list(chosen), out)
+        source = chosen[0] if len(chosen) == 1 else built[tuple(sorted(chosen))]
+        with atomic_path(out) as t:
+            shutil.copyfile(source, t)
     report["out"] = str(out)
     save()
     return report
