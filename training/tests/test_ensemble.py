@@ -155,3 +155,32 @@ def test_ensemble_select_writes_the_set_it_scored_best(tmp_path, lake_dir):
     # a missing candidate is refused before anything runs
     assert main(["ensemble-select", pols[0], str(tmp_path / "missing.onnx"), "--out", str(tmp_path / "other.onnx")]) == 2
     assert not (tmp_path / "other.onnx").exists()
+
+
+def test_ensemble_select_scores_every_set_as_the_mean_over_its_priors(tmp_path, lake_dir):
+    """With --prior none true each set is evaluated twice, routed on the true map and not;
+    its rates and score are the means, each prior's own rates are the ones `evaluate
+    --prior` gives for that set, and a bad prior is refused before anything runs."""
+    from training.analysis.evaluate import evaluate
+    from training.cli import main
+
+    pols = [str(_policy(tmp_path, lake_dir, f"p{k}", k, variant="gp")) for k in range(2)]
+    out, rep_path = tmp_path / "chosen.onnx", tmp_path / "sel.json"
+    rc = main(["ensemble-select", *pols, "--maps", str(lake_dir), "--episodes", "8", "--out", str(out), "--json", str(rep_path), "--prior", "none", "true"])
+    assert rc == 0
+    rep = json.loads(rep_path.read_text())
+    assert rep["priors"] == ["none", "true"]
+    for row in rep["sets"]:
+        assert set(row["by_prior"]) == {"none", "true"}
+        assert row["success_rate"] == pytest.approx((row["by_prior"]["none"]["success_rate"] + row["by_prior"]["true"]["success_rate"]) / 2)
+        assert row["depth_break_rate"] == pytest.approx((row["by_prior"]["none"]["depth_break_rate"] + row["by_prior"]["true"]["depth_break_rate"]) / 2)
+        assert row["score"] == pytest.approx(row["success_rate"] - row["depth_break_rate"])
+    # the route changes what the boats are shown, so some set's two evaluations differ
+    assert any(row["by_prior"]["none"] != row["by_prior"]["true"] for row in rep["sets"])
+    chosen = rep["chosen_result"]["by_prior"]
+    for prior in ("none", "true"):
+        res, _ = evaluate(str(out), str(lake_dir), episodes=8, paired=True, progress=False, prior=prior)
+        assert res["success_rate"] == pytest.approx(chosen[prior]["success_rate"])
+        assert res["depth_break_rate"] == pytest.approx(chosen[prior]["depth_break_rate"])
+    assert main(["ensemble-select", *pols, "--maps", str(lake_dir), "--out", str(tmp_path / "bad.onnx"), "--prior", "surveys:0"]) == 2
+    assert not (tmp_path / "bad.onnx").exists()

@@ -290,7 +290,7 @@ def cmd_ensemble_select(a) -> int:
     try:
         rep = select_ensemble(
             a.policies, a.maps, a.out, episodes=a.episodes, seed=a.seed, config_overrides=_world_overrides(a),
-            break_weight=a.break_weight, max_members=a.max_members, json_path=a.json,
+            break_weight=a.break_weight, max_members=a.max_members, json_path=a.json, priors=a.prior,
         )
     except (FileNotFoundError, TypeError, ValueError) as e:
         print(f"ensemble-select: {e}", file=sys.stderr)
@@ -545,6 +545,13 @@ def build_parser() -> argparse.ArgumentParser:
     es.add_argument("--seed", type=int, default=0)
     es.add_argument("--break-weight", type=number(0), default=1.0, help="score = success rate - this x depth-break rate (default 1)")
     es.add_argument("--max-members", type=int_at_least(1), help="at most this many networks (default: no limit)")
+    es.add_argument(
+        "--prior",
+        nargs="+",
+        default=["none"],
+        metavar="none|true|surveys:K|campaign:K",
+        help="score every set under each of these evaluate --prior settings and average (default: none); e.g. --prior none surveys:3 keeps the routed repeat-mission figure in the choice",
+    )
     _world_args(es)
     es.set_defaults(func=cmd_ensemble_select)
 

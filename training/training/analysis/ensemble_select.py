@@ -87,9 +87,15 @@ def select_ensemble(
     max_members: int | None = None,
     json_path: str | Path | None = None,
     log=sys.stderr,
+    priors: Sequence[str] = ("none",),
 ) -> dict:
     """Greedy selection (``greedy_select``) scored by paired evaluations; the chosen set
-    is written to ``out`` (one network: a copy of it; more: their ensemble)."""
+    is written to ``out`` (one network: a copy of it; more: their ensemble).
+
+    ``priors``: the ``evaluate --prior`` settings each set is scored under (``none``, ``true``,
+    ``surveys:K``, ``campaign:K``); a set's success and depth-break rates, and so its score,
+    are the means over them, each prior's own in ``by_prior``. Choosing under ``none`` alone
+    can pick a set that routes worse on a repeat mission's surveys (docs/training.md)."""
     import shutil
     import tempfile
 
@@ -104,9 +110,18 @@ def select_ensemble(
             raise FileNotFoundError(f"{p}: no such policy")
     if break_weight < 0:
         raise ValueError("break_weight must be >= 0")
+    from ..sim.prior import parse_prior
+
+    priors = list(priors)
+    if not priors:
+        raise ValueError("ensemble-select: no prior to score under")
+    if len(set(priors)) != len(priors):
+        raise ValueError("ensemble-select: a prior is given twice")
+    for pr in priors:
+        parse_prior(pr)  # a bad one is refused before anything runs
     report: dict = {
         "maps_dir": str(maps_dir), "episodes": episodes, "seed": seed, "paired": True,
-        "config_overrides": config_overrides or {}, "break_weight": break_weight,
+        "config_overrides": config_overrides or {}, "break_weight": break_weight, "priors": priors,
         "candidates": paths, "sets": [],
     }
 
@@ -126,12 +141,18 @@ def select_ensemble(
                 else:
                     policy = str(ensemble_onnx(list(members), Path(tmp) / f"set{len(seen)}.onnx"))
                 built[key] = policy
-                res, _ = evaluate(policy, maps_dir, episodes=episodes, seed=seed, config_overrides=config_overrides, progress=False, paired=True)
+                by_prior = {}
+                for pr in priors:
+                    res, _ = evaluate(policy, maps_dir, episodes=episodes, seed=seed, config_overrides=config_overrides, progress=False, paired=True, prior=pr)
+                    by_prior[pr] = {"success_rate": res["success_rate"], "depth_break_rate": res["depth_break_rate"]}
+                success = sum(r["success_rate"] for r in by_prior.values()) / len(priors)
+                breaks = sum(r["depth_break_rate"] for r in by_prior.values()) / len(priors)
                 row = {
                     "members": list(members),
-                    "success_rate": res["success_rate"],
-                    "depth_break_rate": res["depth_break_rate"],
-                    "score": score_of(res["success_rate"], res["depth_break_rate"], break_weight),
+                    "success_rate": success,
+                    "depth_break_rate": breaks,
+                    "score": score_of(success, breaks, break_weight),
+                    "by_prior": by_prior,
                 }
                 seen[key] = row
                 report["sets"].append(row)
