@@ -99,7 +99,7 @@ def select_ensemble(
     import shutil
     import tempfile
 
-    from companion.atomic import write_text_atomic
+    from companion.atomic import atomic_path, write_text_atomic
 
     from ..learn.ensemble import ensemble_onnx
     from .evaluate import evaluate
@@ -170,8 +170,6 @@ def select_ensemble(
         report["chosen_result"] = seen[tuple(sorted(chosen))]
         out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)
-        from companion.atomic import atomic_path
-
         source = chosen[0] if len(chosen) == 1 else built[tuple(sorted(chosen))]
         with atomic_path(out) as t:
             shutil.copyfile(source, t)
