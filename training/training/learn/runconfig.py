@@ -98,6 +98,10 @@ class TrainConfig:
     """Episodes of that final evaluation (0: skip it)."""
     runs_dir: str = "runs/train"
     torch_threads: int = 2
+    matmul_dtype: str = "float32"
+    """The hidden layers' matrix products: "float32", or "bfloat16" on a CPU with
+    AVX512-BF16 or AMX (about 1.7 times the gradient steps a second there; weights,
+    output layers and losses stay float32: ``training.learn.precision``)."""
     init_model: str | None = None
     """Start from this model's networks (e.g. fine-tune the paper policy with the
     deployment randomization on); the replay buffer starts empty (see ``warmup``).
@@ -147,6 +151,8 @@ class TrainConfig:
             raise ValueError(f"best_min_success: a success rate in [0, 1], got {self.best_min_success!r}")
         if self.keep_snapshots < 0 or self.rescore_episodes < 0:
             raise ValueError(f"keep_snapshots and rescore_episodes: 0 or more, got {self.keep_snapshots!r} and {self.rescore_episodes!r}")
+        if self.matmul_dtype not in ("float32", "bfloat16"):
+            raise ValueError(f"matmul_dtype: expected 'float32' or 'bfloat16', got {self.matmul_dtype!r}")
 
     def score(self, res: dict) -> float:
         """The held-out evaluation's score that ``best_by`` ranks snapshots by."""
