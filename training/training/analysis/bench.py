@@ -125,9 +125,10 @@ def run_bench(
     return results
 
 
-def sac_gradient_rate(net_arch: list[int], threads: int, batch_size: int = 256, obs_size: int = 60, steps: int = 500) -> float:
-    """SB3 SAC gradient steps per second for a network size and torch thread
-    count (random transitions in the buffer: the cost of ``train`` alone)."""
+def sac_gradient_rate(net_arch: list[int], threads: int, batch_size: int = 256, obs_size: int = 60, steps: int = 500, matmul_dtype: str = "float32") -> float:
+    """SB3 SAC gradient steps per second for a network size, torch thread
+    count and hidden layers' dtype (``training.learn.precision``; random
+    transitions in the buffer: the cost of ``train`` alone)."""
     import gymnasium as gym
     import torch
     from stable_baselines3 import SAC
@@ -148,6 +149,9 @@ def sac_gradient_rate(net_arch: list[int], threads: int, batch_size: int = 256, 
     try:
         m = SAC("MlpPolicy", Noise(), batch_size=batch_size, policy_kwargs={"net_arch": list(net_arch)}, learning_starts=0, buffer_size=5000, device="cpu", seed=0)
         m.set_logger(Logger(None, []))
+        from ..learn.precision import set_matmul_dtype
+
+        set_matmul_dtype(m.policy, matmul_dtype)
         m.learn(2 * batch_size)
         m.train(gradient_steps=20, batch_size=batch_size)  # warm-up
         t = time.perf_counter()
@@ -157,11 +161,17 @@ def sac_gradient_rate(net_arch: list[int], threads: int, batch_size: int = 256, 
         torch.set_num_threads(before)
 
 
-def run_sac_bench(archs=((256, 256), (128, 128), (64, 64)), threads=(2, 1), steps: int = 500, progress=print) -> dict:
+def run_sac_bench(archs=((256, 256), (128, 128), (64, 64)), threads=(2, 1), steps: int = 500, progress=print, dtypes=None) -> dict:
+    """Every network size on every thread count, float32 and (on a CPU with it in hardware) bfloat16 hidden layers."""
+    from ..learn.precision import bf16_supported
+
+    if dtypes is None:
+        dtypes = ("float32", "bfloat16") if bf16_supported() else ("float32",)
     rows = []
     for arch in archs:
         for th in threads:
-            rate = sac_gradient_rate(list(arch), th, steps=steps)
-            progress(f"SAC {'x'.join(map(str, arch))}, {th} torch thread(s): {rate:.1f} gradient steps/s")
-            rows.append({"net_arch": list(arch), "torch_threads": th, "gradient_steps_per_s": round(rate, 1)})
+            for dt in dtypes:
+                rate = sac_gradient_rate(list(arch), th, steps=steps, matmul_dtype=dt)
+                progress(f"SAC {'x'.join(map(str, arch))}, {th} torch thread(s), {dt}: {rate:.1f} gradient steps/s")
+                rows.append({"net_arch": list(arch), "torch_threads": th, "matmul_dtype": dt, "gradient_steps_per_s": round(rate, 1)})
     return {"sac_gradient_steps": rows, "batch_size": 256, "cpu_count": os.cpu_count()}
