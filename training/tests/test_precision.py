@@ -98,24 +98,11 @@ def test_train_switches_the_hidden_layers_and_again_on_resume(tmp_path, lake_dir
 
     from training.cli import main as cli
 
-    cfg = {
-        "name": "bf16",
-        "matmul_dtype": "bfloat16",
-        "total_timesteps": 300,
-        "n_envs": 4,
-        "world": {"variant": "gp", "maps_dir": str(lake_dir), "max_steps": 50},
-        "sac": {"learning_starts": 100, "gradient_steps": 1, "buffer_size": 2000, "batch_size": 32, "net_arch": [32, 32]},
-        "eval_maps_dir": str(lake_dir),
-        "eval_every_steps": 300,
-        "eval_episodes": 4,
-        "checkpoint_every_steps": 300,
-        "test_maps_dir": str(lake_dir),
-        "test_episodes": 0,
-        "keep_snapshots": 0,
-        "rescore_episodes": 0,
-        "runs_dir": str(tmp_path / "runs"),
-    }
-    path = tmp_path / "bf16.yaml"
+    from test_train import write_config
+
+    path = write_config(tmp_path, lake_dir, total=300)
+    cfg = yaml.safe_load(path.read_text())
+    cfg.update(name="bf16", matmul_dtype="bfloat16", test_episodes=0, keep_snapshots=0, rescore_episodes=0)
     path.write_text(yaml.safe_dump(cfg))
     assert cli(["train", "--config", str(path)]) == 0
     assert "10 hidden layers multiply in bfloat16" in capsys.readouterr().out
