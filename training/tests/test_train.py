@@ -302,6 +302,40 @@ def test_report_keeps_other_network_sizes_in_their_own_rows(tmp_path):
     assert any(line.startswith("| gp, discount 0.995 instead of 0.99 (`gp_net128_gamma995`), 2×128 networks | 1 | 90.00 (1 seed)") for line in lines)
 
 
+def test_report_keeps_bfloat16_seeds_in_rows_of_their_own(tmp_path):
+    """A seed trained with ``matmul_dtype: bfloat16`` is not averaged with (or, same seed, taken
+    for a newer try of) the float32 seeds; it fills an otherwise empty row, labelled so."""
+    import yaml
+
+    from training.analysis.report import curve_groups, load_runs, tables_markdown
+
+    metrics = {"efficiency_score": 0.1, "depth_break_rate": 0.1, "velocity_smoothness": 0.1, "heading_smoothness": 0.1, "episodes": 10}
+    for name, variant, dtype, sr in (
+        ("gp__paper__0__20260101-100000", "gp", None, 0.6),
+        ("gp__paper-bf16__0__20260102-100000", "gp", "bfloat16", 0.8),
+        ("gp_extrap_variance__paper-bf16__0__20260102-100000", "gp_extrap_variance", "bfloat16", 0.5),
+        ("gp__net128-bf16__0__20260103-100000", "gp", "bfloat16", 0.7),
+    ):
+        d = tmp_path / name
+        d.mkdir()
+        cfg = {"name": name.split("__")[1], "seed": 0, "world": {"variant": variant}}
+        if dtype:
+            cfg["matmul_dtype"] = dtype
+        if "net128" in name:
+            cfg["sac"] = {"net_arch": [128, 128]}
+        (d / "config.yaml").write_text(yaml.safe_dump(cfg))
+        (d / "eval_test.json").write_text(json.dumps({"success_rate": sr, **metrics}))
+    runs = load_runs(tmp_path)
+    assert sorted(r["key"] for r in runs) == ["gp", "gp-bf16", "gp-net128-bf16", "gp_extrap_variance-bf16"]
+    md = tables_markdown(runs)
+    assert "| Ours (gp) | 1 | 60.00 (1 seed)" in md  # the newer bfloat16 seed 0 does not replace it
+    assert "| Ours (gp), bfloat16 hidden layers | 1 | 80.00 (1 seed)" in md
+    assert "| Ours (gp), 2×128 networks, bfloat16 hidden layers | 1 | 70.00 (1 seed)" in md
+    assert "| GP + extrapolation + variance, bfloat16 hidden layers | 1 | 50.00 (1 seed)" in md
+    assert "| GP + extrapolation + variance | 0 |" not in md  # the empty float32 row gives way
+    assert dict(curve_groups(["gp", "gp-bf16", "gp_extrap_variance-bf16"]))["Table I rows"] == ["gp", "gp-bf16"]
+
+
 def test_report_has_a_table_for_gp_ring_and_the_controllers(tmp_path):
     import yaml
 

@@ -215,19 +215,25 @@ def load_runs(runs_dir: str | Path | list[str | Path]) -> list[dict]:
         cfg = yaml.safe_load(cfg_path.read_text())
         row = {"dir": run, "variant": (cfg.get("world") or {}).get("variant", "gp"), "algo": cfg.get("algo", "sac"), "seed": cfg.get("seed", 0), "name": cfg.get("name", "")}
         row["key"] = {"saclag": "saclag", "ppo": "ppo-" + row["variant"]}.get(row["algo"], row["variant"])
+        bf16 = cfg.get("matmul_dtype") == "bfloat16"
+        name = str(row["name"]).removesuffix(BF16_SUFFIX) if bf16 else str(row["name"])  # "paper-bf16": the paper's settings
         if (cfg.get("world") or {}).get("randomization") not in (None, "none", "off"):
             # Not a row of the paper's tables (they are without randomization); one key per experiment.
-            row["key"] += "-" + (row["name"] if str(row["name"]).startswith("deployment") else "deployment")
+            row["key"] += "-" + (name if name.startswith("deployment") else "deployment")
         elif cfg.get("init_model"):
             # Trained on from another run's network: its own experiment, not a seed of the variant's row.
-            row["key"] += "-" + str(row["name"])
-        elif not _is_paper_name(str(row["name"])):
+            row["key"] += "-" + name
+        elif not _is_paper_name(name):
             # Another setting of the same variant (a discount, a reward): its own experiment too.
-            row["key"] += "-" + str(row["name"])
+            row["key"] += "-" + name
         arch = [int(n) for n in ((cfg.get("ppo" if row["algo"] == "ppo" else "sac") or {}).get("net_arch") or DEFAULT_NET_ARCH)]
         if arch != DEFAULT_NET_ARCH:
             # Another network size is another experiment: never averaged with the 2x256 seeds.
             row["key"] += net_suffix(arch)
+        if bf16:
+            # Nor are seeds whose hidden layers multiplied in bfloat16: a row of their own beside
+            # the float32 seeds (or in place of an empty one), labelled so.
+            row["key"] += BF16_SUFFIX
         curve = run / "eval.csv"
         if curve.exists():
             with open(curve) as f:
@@ -251,6 +257,9 @@ def _is_paper_name(name: str) -> bool:
 _NET = r"net\d+(?:x\d+)*"
 """A network size in a key or a run name: ``net128``, ``net256x128``."""
 
+BF16_SUFFIX = "-bf16"
+"""Ends the key of a run trained with ``matmul_dtype: bfloat16`` (and may end its name)."""
+
 
 def net_suffix(arch: list[int]) -> str:
     """``[128, 128]`` -> ``-net128``, ``[256, 128]`` -> ``-net256x128``."""
@@ -266,10 +275,20 @@ def _with_net_rows(rows: list[tuple[str, str]], keys) -> list[tuple[str, str]]:
         if key in keys or not others:
             out.append((key, label))
         for k in others:
-            sizes = k[len(key) + 4 :].split("x")
-            arch = "×".join(sizes) if len(sizes) > 1 else f"2×{sizes[0]}"
-            out.append((k, f"{label}, {arch} networks"))
+            out.append((k, f"{label}, {_suffix_label(k[len(key):])}"))
     return out
+
+
+def _suffix_label(suffix: str) -> str:
+    """``-net128-bf16`` -> ``2×128 networks, bfloat16 hidden layers``."""
+    parts = []
+    if suffix.endswith(BF16_SUFFIX):
+        suffix = suffix[: -len(BF16_SUFFIX)]
+        parts.append("bfloat16 hidden layers")
+    if suffix:
+        sizes = suffix[len("-net") :].split("x")
+        parts.insert(0, ("×".join(sizes) if len(sizes) > 1 else f"2×{sizes[0]}") + " networks")
+    return ", ".join(parts)
 
 
 def one_per_seed(runs: list[dict]) -> list[dict]:
@@ -377,7 +396,10 @@ def load_controllers(out_dir: str | Path) -> dict[str, dict]:
 
 
 def _base_key(key: str) -> str:
-    """``gp-net128`` -> ``gp``: the table row a network-size key belongs to."""
+    """``gp-net128`` or ``gp-net128-bf16`` -> ``gp``: the table row a network-size
+    or bfloat16 key belongs to."""
+    if key.endswith(BF16_SUFFIX):
+        key = key[: -len(BF16_SUFFIX)]
     m = re.fullmatch(r"(.+)-" + _NET, key)
     return m.group(1) if m else key
 

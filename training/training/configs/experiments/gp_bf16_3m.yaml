@@ -1,6 +1,7 @@
 # gp_bf16.yaml to 3 M transitions: within the issue's 2.5 h a seed beside a second run (gp_bf16 seed 0, resumed
 # from 1.5 M to 3 M, tested 67.3 % against 61.4 % at 1.5 M; a second seed asks whether that repeats).
-name: paper-bf16-3m
+# Same name as gp_bf16.yaml: the budget is total_timesteps; its runs are kept in training/results/retrain/runs_3m/
+name: paper-bf16
 matmul_dtype: bfloat16
 seed: 0
 total_timesteps: 3000000
