@@ -5,15 +5,14 @@ import pytest
 import torch as th
 from torch import nn
 
-from training.learn.precision import BF16Linear, bf16_supported, hidden_layers, set_matmul_dtype
+from training.learn.precision import BF16Linear, bf16_supported, hidden_layers, set_matmul_dtype, set_model_matmul_dtype
 from training.learn.train import TrainConfig
 
 needs_bf16 = pytest.mark.skipif(not bf16_supported(), reason="this CPU has no bfloat16 in hardware")
 
 
-def sac(net_arch=(64, 64)):
+def box():
     import gymnasium as gym
-    from stable_baselines3 import SAC
 
     class Box(gym.Env):
         observation_space = gym.spaces.Box(-1, 1, (12,), np.float32)
@@ -25,7 +24,13 @@ def sac(net_arch=(64, 64)):
         def step(self, a):
             return np.zeros(12, np.float32), 0.0, False, False, {}
 
-    return SAC("MlpPolicy", Box(), policy_kwargs={"net_arch": list(net_arch)}, buffer_size=2000, batch_size=64, learning_starts=0, device="cpu", seed=0)
+    return Box()
+
+
+def sac(net_arch=(64, 64), algo=None):
+    from stable_baselines3 import SAC
+
+    return (algo or SAC)("MlpPolicy", box(), policy_kwargs={"net_arch": list(net_arch)}, buffer_size=2000, batch_size=64, learning_starts=0, device="cpu", seed=0)
 
 
 def test_only_the_layers_an_activation_follows_are_hidden():
@@ -110,3 +115,20 @@ def test_train_switches_the_hidden_layers_and_again_on_resume(tmp_path, lake_dir
     assert (run / "final_model.zip").exists()
     assert cli(["train", "--resume", str(run), "--total-timesteps", "400"]) == 0
     assert "10 hidden layers multiply in bfloat16" in capsys.readouterr().out  # a loaded model is switched too
+
+
+@needs_bf16
+def test_a_bf16_saclag_multiplies_its_cost_critics_in_bf16_too():
+    """training.learn.train switches the whole model: SAC-Lagrangian keeps its cost
+    critic and its target beside the policy, 2 x 2 hidden layers each."""
+    from training.learn.saclag import SACLag
+
+    model = sac(algo=SACLag)
+    assert set_model_matmul_dtype(model, "bfloat16") == 10 + 8
+    cost_layers = hidden_layers(model.cost_critic) + hidden_layers(model.cost_critic_target)
+    assert len(cost_layers) == 8 and all(type(m) is BF16Linear for m in cost_layers)
+    assert sum(type(m) is BF16Linear for m in model.policy.modules()) == 10
+    assert set_model_matmul_dtype(sac(), "bfloat16") == 10  # plain SAC: the policy's only
+    set_model_matmul_dtype(model, "float32")
+    assert not any(type(m) is BF16Linear for m in [*model.policy.modules(), *model.cost_critic.modules()])
+

@@ -64,3 +64,14 @@ def set_matmul_dtype(policy: nn.Module, dtype: str) -> int:
     for layer in layers:
         layer.__class__ = cls
     return len(layers)
+
+
+def set_model_matmul_dtype(model, dtype: str) -> int:
+    """``set_matmul_dtype`` for every network of an SB3 ``model``: its policy and any
+    network it keeps beside the policy (SAC-Lagrangian's cost critic and its target);
+    the number of hidden layers switched, each counted once."""
+    nets = [model.policy] + [m for m in vars(model).values() if isinstance(m, nn.Module) and m is not model.policy]
+    layers = {id(layer) for net in nets for layer in hidden_layers(net)}
+    for net in nets:
+        set_matmul_dtype(net, dtype)
+    return len(layers)

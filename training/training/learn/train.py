@@ -315,9 +315,9 @@ def train(cfg: TrainConfig, run_dir: Path | None = None, resume: bool = False, a
             policy_kwargs["actor_obs_size"] = env.get_attr("policy_obs_size")[0]
         kwargs = _sac_kwargs(cfg.ppo) if cfg.algo == "ppo" else _sac_kwargs(cfg.sac)
         model = algo(policy, env, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu", verbose=0, **kwargs, **extra)
-    from .precision import set_matmul_dtype
+    from .precision import set_model_matmul_dtype
 
-    switched = set_matmul_dtype(model.policy, cfg.matmul_dtype)  # after any load: a saved model is float32 networks
+    switched = set_model_matmul_dtype(model, cfg.matmul_dtype)  # after any load: a saved model is float32 networks
     if cfg.matmul_dtype != "float32":
         print(f"{switched} hidden layers multiply in {cfg.matmul_dtype}", flush=True)
     model.set_logger(logger)

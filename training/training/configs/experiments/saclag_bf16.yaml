@@ -1,5 +1,6 @@
 # saclag.yaml with the hidden layers' matrix products in bfloat16 (matmul_dtype, training.learn.precision):
 # the float32 row takes ~4 h beside a second run, longer than a session; gp_bf16.yaml tested the same learning.
+# train switches the cost critic and its target too (seed 0, started before that, kept them float32).
 name: paper-bf16
 matmul_dtype: bfloat16
 seed: 0
