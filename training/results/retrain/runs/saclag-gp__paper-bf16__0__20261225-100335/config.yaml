@@ -34,7 +34,7 @@ checkpoint_every_steps: 250000
 test_maps_dir: data/maps/test
 test_episodes: 1000
 runs_dir: runs/train
-torch_threads: 1
+torch_threads: 2
 matmul_dtype: bfloat16
 init_model: null
 critic_features: false
