@@ -281,10 +281,8 @@ def _with_net_rows(rows: list[tuple[str, str]], keys) -> list[tuple[str, str]]:
 
 def _suffix_label(suffix: str) -> str:
     """``-net128-bf16`` -> ``2×128 networks, bfloat16 hidden layers``."""
-    parts = []
-    if suffix.endswith(BF16_SUFFIX):
-        suffix = suffix[: -len(BF16_SUFFIX)]
-        parts.append("bfloat16 hidden layers")
+    parts = ["bfloat16 hidden layers"] if suffix.endswith(BF16_SUFFIX) else []
+    suffix = suffix.removesuffix(BF16_SUFFIX)
     if suffix:
         sizes = suffix[len("-net") :].split("x")
         parts.insert(0, ("×".join(sizes) if len(sizes) > 1 else f"2×{sizes[0]}") + " networks")
@@ -398,8 +396,7 @@ def load_controllers(out_dir: str | Path) -> dict[str, dict]:
 def _base_key(key: str) -> str:
     """``gp-net128`` or ``gp-net128-bf16`` -> ``gp``: the table row a network-size
     or bfloat16 key belongs to."""
-    if key.endswith(BF16_SUFFIX):
-        key = key[: -len(BF16_SUFFIX)]
+    key = key.removesuffix(BF16_SUFFIX)
     m = re.fullmatch(r"(.+)-" + _NET, key)
     return m.group(1) if m else key
 
