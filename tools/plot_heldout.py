@@ -47,9 +47,11 @@ def main(argv=None) -> int:
     from companion.atomic import atomic_path
 
     fig, (s, b) = plt.subplots(1, 2, figsize=(11, 4), dpi=100)
-    for label, steps, success, breaks in curves:
-        s.plot(steps, success, ".-", label=label)
-        b.plot(steps, breaks, ".-", label=label)
+    # tab10 repeats its colours after ten curves: past that, tab20's twenty
+    colours = plt.get_cmap("tab10" if len(curves) <= 10 else "tab20").colors
+    for (label, steps, success, breaks), colour in zip(curves, colours * len(curves)):
+        s.plot(steps, success, ".-", label=label, color=colour)
+        b.plot(steps, breaks, ".-", label=label, color=colour)
     s.set_ylabel("held-out success (%)")
     b.set_ylabel("held-out depth breaks (%)")
     for ax in (s, b):
